@@ -1,0 +1,1 @@
+"""aeset.app: the viser explorer (depends on the engine, never the reverse)."""

@@ -1,0 +1,277 @@
+"""Aircraft as data: ``data/aircraft/<name>/aircraft.json`` plus one build-up function.
+
+The file holds geometry, mass and inertia, control limits, the data's validity (the state
+region X) and the coefficient tables, with a ``units`` block; ``model`` names the build-up
+function in ``aeset.engine.models`` that turns the tables into body-axis coefficients.
+Loading validates everything once and converts to SI and radians; an error names the
+file and the field in one line.
+"""
+from __future__ import annotations
+
+import dataclasses
+import hashlib
+import json
+import math
+import os
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from .errors import AircraftDataError
+from .units import DEG, UNIT_KINDS
+
+FORMAT = "aeset-aircraft/1"
+DATA_DIR = Path(os.environ.get("AESET_DATA", Path(__file__).resolve().parent.parent / "data"))
+AIRCRAFT_DIR = DATA_DIR / "aircraft"
+
+CONTROL_NAMES = ("elevator", "aileron", "rudder", "throttle")
+
+
+class DataDoc:
+    """A parsed aircraft file with validated accessors; every error names file and field."""
+
+    def __init__(self, path: Path, doc: dict):
+        self.path = path
+        self.doc = doc
+
+    def fail(self, fld: str, problem: str) -> AircraftDataError:
+        return AircraftDataError(f"{self.path}: field {fld}: {problem}")
+
+    def get(self, dotted: str) -> Any:
+        node: Any = self.doc
+        for part in dotted.split("."):
+            if not isinstance(node, dict) or part not in node:
+                raise self.fail(dotted, "missing")
+            node = node[part]
+        return node
+
+    def number(self, dotted: str, *, positive: bool = False) -> float:
+        v = self.get(dotted)
+        if isinstance(v, bool) or not isinstance(v, (int, float)):
+            raise self.fail(dotted, f"expected a number, got {type(v).__name__}")
+        if not math.isfinite(v):
+            raise self.fail(dotted, "not finite (NaN or infinity)")
+        if positive and v <= 0:
+            raise self.fail(dotted, f"must be positive, got {v}")
+        return float(v)
+
+    def interval(self, dotted: str) -> tuple[float, float]:
+        v = self.get(dotted)
+        if not (isinstance(v, list) and len(v) == 2):
+            raise self.fail(dotted, "expected [min, max]")
+        lo, hi = v
+        for x in (lo, hi):
+            if isinstance(x, bool) or not isinstance(x, (int, float)) or not math.isfinite(x):
+                raise self.fail(dotted, "expected two finite numbers [min, max]")
+        if not lo < hi:
+            raise self.fail(dotted, f"min {lo} is not below max {hi}")
+        return float(lo), float(hi)
+
+    def unit(self, kind: str) -> float:
+        name = self.get(f"units.{kind}")
+        table = UNIT_KINDS[kind]
+        if name not in table:
+            raise self.fail(f"units.{kind}", f"unknown unit {name!r}; known: {', '.join(table)}")
+        return table[name]
+
+    def breakpoints(self, name: str) -> np.ndarray:
+        fld = f"breakpoints.{name}"
+        v = self.get(fld)
+        arr = self._array(fld, v)
+        if arr.ndim != 1 or arr.size < 2:
+            raise self.fail(fld, "expected a list of at least two numbers")
+        if not np.all(np.diff(arr) > 0):
+            raise self.fail(fld, "breakpoints are not strictly increasing")
+        return arr
+
+    def table(self, name: str, axes: tuple[str, ...]) -> tuple[list[np.ndarray], np.ndarray]:
+        """The table ``tables.<name>`` on the named breakpoint axes, shape checked."""
+        fld = f"tables.{name}"
+        t = self.get(fld)
+        got = tuple(self.get(f"{fld}.axes"))
+        if got != tuple(axes):
+            raise self.fail(f"{fld}.axes", f"expected {list(axes)}, got {list(got)}")
+        bps = [self.breakpoints(a) for a in axes]
+        data = self._array(f"{fld}.data", t.get("data"))
+        shape = tuple(b.size for b in bps)
+        if data.shape != shape:
+            raise self.fail(f"{fld}.data", f"shape {data.shape} does not match axes {list(axes)} of shape {shape}")
+        return bps, data
+
+    def _array(self, fld: str, v: Any) -> np.ndarray:
+        try:
+            arr = np.asarray(v, dtype=float)
+        except (TypeError, ValueError):
+            raise self.fail(fld, "not a rectangular array of numbers") from None
+        if arr.dtype == object or arr.size == 0:
+            raise self.fail(fld, "not a rectangular array of numbers")
+        if not np.all(np.isfinite(arr)):
+            raise self.fail(fld, "contains NaN or infinity")
+        return arr
+
+
+@dataclass(frozen=True)
+class Aircraft:
+    """One airframe, SI and radians throughout.
+
+    Inertia enters as [[Ixx, 0, -Ixz], [0, Iyy, 0], [-Ixz, 0, Izz]]; ``h_x`` is the engine
+    rotor angular momentum along body x (kg m^2/s).  ``x_cg`` and ``x_cg_ref`` are
+    fractions of cbar, positive aft.  Controls are (elevator, aileron, rudder, throttle);
+    surface limits in radians, throttle 0..1.
+    """
+
+    name: str
+    label: str
+    caveat: str
+    path: Path
+    fingerprint: str
+    S: float
+    b: float
+    cbar: float
+    mass: float
+    Ixx: float
+    Iyy: float
+    Izz: float
+    Ixz: float
+    h_x: float
+    x_cg_ref: float
+    x_cg: float
+    control_min: np.ndarray
+    control_max: np.ndarray
+    alpha_range: tuple[float, float]
+    beta_range: tuple[float, float]
+    mach_range: tuple[float, float]
+    rate_max: float
+    model: Any = field(repr=False)
+
+    def with_x_cg(self, x_cg: float) -> "Aircraft":
+        if not (math.isfinite(x_cg) and 0.0 < x_cg < 1.0):
+            raise AircraftDataError(f"x_cg must be a fraction of cbar between 0 and 1, got {x_cg}")
+        return dataclasses.replace(self, x_cg=float(x_cg))
+
+    def with_rotor_momentum(self, h_x: float) -> "Aircraft":
+        return dataclasses.replace(self, h_x=float(h_x))
+
+    def coefficients(self, alpha, beta, p, q, r, V, elevator, aileron, rudder, mach):
+        """Body-axis CX, CY, CZ, Cl, Cm, Cn about the cg at ``x_cg``; arrays (N,), SI inputs."""
+        return self.model.coefficients(alpha, beta, p, q, r, V, elevator, aileron, rudder, mach,
+                                       self.x_cg - self.x_cg_ref)
+
+    def thrust(self, altitude, mach, throttle):
+        """Thrust (N) along body x through the cg, steady state (engine power = commanded)."""
+        return self.model.thrust(altitude, mach, throttle)
+
+    def describe(self) -> dict:
+        return {"name": self.name, "label": self.label, "caveat": self.caveat,
+                "fingerprint": self.fingerprint, "x_cg": self.x_cg, "h_x": self.h_x}
+
+
+def aircraft_dirs(extra: list[Path] | tuple[Path, ...] = ()) -> list[Path]:
+    """Folders searched for aircraft, user folders first."""
+    return [Path(p) for p in extra] + [AIRCRAFT_DIR]
+
+
+def available_aircraft(extra: list[Path] | tuple[Path, ...] = ()) -> dict[str, Path]:
+    found: dict[str, Path] = {}
+    for d in aircraft_dirs(extra):
+        if d.is_dir():
+            for sub in sorted(d.iterdir()):
+                if (sub / "aircraft.json").is_file() and sub.name not in found:
+                    found[sub.name] = sub
+    return found
+
+
+def fingerprint(folder: Path) -> str:
+    """sha256 over the names and bytes of every file in the aircraft folder."""
+    h = hashlib.sha256()
+    for f in sorted(p for p in folder.rglob("*") if p.is_file()):
+        h.update(str(f.relative_to(folder)).encode())
+        h.update(b"\0")
+        h.update(f.read_bytes())
+        h.update(b"\0")
+    return h.hexdigest()[:16]
+
+
+def load_aircraft(name_or_path: str | Path, *, extra_dirs: list[Path] | tuple[Path, ...] = ()) -> Aircraft:
+    """Load and validate an aircraft by name (searched in user folders, then data/aircraft) or folder path."""
+    p = Path(name_or_path)
+    if (p / "aircraft.json").is_file():
+        folder = p
+    else:
+        known = available_aircraft(extra_dirs)
+        if str(name_or_path) not in known:
+            raise AircraftDataError(
+                f"unknown aircraft {str(name_or_path)!r}; known: {', '.join(sorted(known)) or 'none'}")
+        folder = known[str(name_or_path)]
+    return _load_folder(folder)
+
+
+_CACHE: dict[tuple[str, str], Aircraft] = {}
+
+
+def _load_folder(folder: Path) -> Aircraft:
+    fp = fingerprint(folder)
+    key = (str(folder.resolve()), fp)
+    if key in _CACHE:
+        return _CACHE[key]
+    path = folder / "aircraft.json"
+    try:
+        doc = json.loads(path.read_text())
+    except json.JSONDecodeError as e:
+        raise AircraftDataError(f"{path}: not valid JSON ({e.msg} at line {e.lineno})") from None
+    if not isinstance(doc, dict):
+        raise AircraftDataError(f"{path}: expected a JSON object at the top level")
+    d = DataDoc(path, doc)
+    if d.get("format") != FORMAT:
+        raise d.fail("format", f"expected {FORMAT!r}")
+    from . import models  # the registry of build-up functions
+
+    model_name = d.get("model")
+    if model_name not in models.MODELS:
+        raise d.fail("model", f"unknown build-up {model_name!r}; known: {', '.join(models.MODELS)}")
+    length, area, mass_u = d.unit("length"), d.unit("area"), d.unit("mass")
+    inertia, hmom, angle, rate = d.unit("inertia"), d.unit("angular_momentum"), d.unit("angle"), d.unit("rate")
+    d.unit("force")
+    geometry = {k: d.number(f"geometry.{k}", positive=True) * (area if k == "S" else length)
+                for k in ("S", "b", "cbar")}
+    lim = []
+    for c in CONTROL_NAMES:
+        lo, hi = d.interval(f"limits.{c}")
+        scale = 1.0 if c == "throttle" else angle
+        lim.append((lo * scale, hi * scale))
+    a_lo, a_hi = d.interval("validity.alpha")
+    b_lo, b_hi = d.interval("validity.beta")
+    model = models.MODELS[model_name](d, geometry)
+    name = d.get("name")
+    if not isinstance(name, str) or not name:
+        raise d.fail("name", "expected a non-empty string")
+    ac = Aircraft(
+        name=name,
+        label=str(d.get("label")),
+        caveat=str(d.get("caveat")),
+        path=folder,
+        fingerprint=fp,
+        S=geometry["S"], b=geometry["b"], cbar=geometry["cbar"],
+        mass=d.number("mass.mass", positive=True) * mass_u,
+        Ixx=d.number("mass.Ixx", positive=True) * inertia,
+        Iyy=d.number("mass.Iyy", positive=True) * inertia,
+        Izz=d.number("mass.Izz", positive=True) * inertia,
+        Ixz=d.number("mass.Ixz") * inertia,
+        h_x=d.number("mass.h_x") * hmom,
+        x_cg_ref=d.number("reference.x_cg_ref"),
+        x_cg=d.number("reference.x_cg"),
+        control_min=np.array([lo for lo, _ in lim]),
+        control_max=np.array([hi for _, hi in lim]),
+        alpha_range=(a_lo * angle, a_hi * angle),
+        beta_range=(b_lo * angle, b_hi * angle),
+        mach_range=d.interval("validity.mach"),
+        rate_max=d.number("validity.rate_max", positive=True) * rate,
+        model=model,
+    )
+    _CACHE[key] = ac
+    return ac
+
+
+__all__ = ["Aircraft", "CONTROL_NAMES", "DataDoc", "available_aircraft", "load_aircraft", "fingerprint", "DEG"]

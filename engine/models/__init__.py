@@ -1,0 +1,12 @@
+"""Build-up functions: one small module per aerodynamic model form.
+
+Each class is built from a validated ``DataDoc`` and the geometry in SI, and offers
+``coefficients(alpha, beta, p, q, r, V, elevator, aileron, rudder, mach, dx_cg)`` (body-axis
+CX, CY, CZ, Cl, Cm, Cn about the cg shifted ``dx_cg`` cbar aft of the data's reference) and
+``thrust(altitude, mach, throttle)`` in newtons.  No numbers live here: they come from data.
+"""
+from .f16_stevens_lewis import F16StevensLewis
+
+MODELS = {
+    "f16_stevens_lewis": F16StevensLewis,
+}

@@ -1,0 +1,95 @@
+"""F-16, Stevens & Lewis reduced NASA TP-1538 model (Aircraft Control and Simulation, App. A).
+
+Build-up (tables indexed in degrees; rates non-dimensionalised with cbar/2V and b/2V):
+  CX = CX(alpha, de) + CXq q^
+  CY = CYb beta + CYda da/20 + CYdr dr/30 + (b/2V)(CYr r + CYp p)
+  CZ = CZ(alpha)(1 - (beta/57.3)^2) + CZde de/25 + CZq q^
+  Cl = sign(beta) Cl(alpha, |beta|) + dCl_dail da/20 + dCl_drud dr/30 + (b/2V)(Clr r + Clp p)
+  Cm = CM(alpha, de) + Cmq q^ + CZ (x_cg_ref - x_cg)
+  Cn = sign(beta) Cn(alpha, |beta|) + dCn_dail da/20 + dCn_drud dr/30 + (b/2V)(Cnr r + Cnp p)
+       - CY (x_cg_ref - x_cg) cbar/b
+The cg transfer uses the totals CZ and CY including their damping terms, as the book does.
+Engine: throttle -> power command (tgear), power = command in steady state, thrust blended
+idle->mil below 50 % power and mil->max above, from tables in (Mach, altitude).
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from ..tables import Table1D, Table2D
+from ..units import DEG, FT, LBF
+
+_DAMPING = ("CXq", "CYr", "CYp", "CZq", "Clr", "Clp", "Cmq", "Cnr", "Cnp")
+_RAD2DEG = 1.0 / DEG
+
+
+class F16StevensLewis:
+    def __init__(self, d, geometry):
+        A, E, AB, B = "alpha_deg", "elevator_deg", "abs_beta_deg", "beta_deg"
+
+        def t2(name, axes):
+            (b0, b1), data = d.table(name, axes)
+            return Table2D(b0, b1, data)
+
+        def t1(name, axis):
+            (b0,), data = d.table(name, (axis,))
+            return Table1D(b0, data)
+
+        self.CX = t2("CX", (E, A))
+        self.CM = t2("CM", (E, A))
+        self.CZa = t1("CZ", A)
+        self.Cl = t2("Cl", (AB, A))
+        self.Cn = t2("Cn", (AB, A))
+        self.dCl_dail = t2("dCl_dail", (B, A))
+        self.dCl_drud = t2("dCl_drud", (B, A))
+        self.dCn_dail = t2("dCn_dail", (B, A))
+        self.dCn_drud = t2("dCn_drud", (B, A))
+        self.damping = {k: t1(k, A) for k in _DAMPING}
+        self.thrust_tables = {k: t2(f"thrust_{k}_lbf", ("mach", "altitude_ft")) for k in ("idle", "mil", "max")}
+        c = {k: d.number(f"constants.{k}") for k in (
+            "CY_beta_per_deg", "CY_aileron", "CY_rudder", "CZ_elevator", "aileron_norm_deg",
+            "rudder_norm_deg", "elevator_norm_deg_CZ", "power_breakpoint_throttle",
+            "power_slope_low", "power_slope_high", "power_offset_high")}
+        self.c = c
+        self.b = geometry["b"]
+        self.cbar = geometry["cbar"]
+
+    def coefficients(self, alpha, beta, p, q, r, V, elevator, aileron, rudder, mach, dx_cg):
+        c = self.c
+        a = alpha * _RAD2DEG
+        bd = beta * _RAD2DEG
+        de = elevator * _RAD2DEG
+        dail = aileron * _RAD2DEG / c["aileron_norm_deg"]
+        drdr = rudder * _RAD2DEG / c["rudder_norm_deg"]
+        cq = self.cbar * q / (2.0 * V)
+        b2v = self.b / (2.0 * V)
+        d = {k: t(a) for k, t in self.damping.items()}
+        sb = np.sign(bd)
+        ab = np.abs(bd)
+        CX = self.CX(de, a) + cq * d["CXq"]
+        CY = (c["CY_beta_per_deg"] * bd + c["CY_aileron"] * dail + c["CY_rudder"] * drdr
+              + b2v * (d["CYr"] * r + d["CYp"] * p))
+        # Stevens writes (beta/57.3)^2 with beta in degrees
+        CZ = (self.CZa(a) * (1.0 - (bd / 57.3) ** 2) + c["CZ_elevator"] * de / c["elevator_norm_deg_CZ"]
+              + cq * d["CZq"])
+        Cl = (sb * self.Cl(ab, a) + self.dCl_dail(bd, a) * dail + self.dCl_drud(bd, a) * drdr
+              + b2v * (d["Clr"] * r + d["Clp"] * p))
+        Cm = self.CM(de, a) + cq * d["Cmq"] - CZ * dx_cg
+        Cn = (sb * self.Cn(ab, a) + self.dCn_dail(bd, a) * dail + self.dCn_drud(bd, a) * drdr
+              + b2v * (d["Cnr"] * r + d["Cnp"] * p) + CY * dx_cg * self.cbar / self.b)
+        return CX, CY, CZ, Cl, Cm, Cn
+
+    def power(self, throttle):
+        """Steady-state engine power (percent) for a throttle 0..1: Stevens' tgear."""
+        c = self.c
+        return np.where(throttle <= c["power_breakpoint_throttle"], c["power_slope_low"] * throttle,
+                        c["power_slope_high"] * throttle + c["power_offset_high"])
+
+    def thrust(self, altitude, mach, throttle):
+        pw = self.power(throttle)
+        h_ft = np.broadcast_to(altitude / FT, np.shape(mach))
+        t_idle = self.thrust_tables["idle"](mach, h_ft)
+        t_mil = self.thrust_tables["mil"](mach, h_ft)
+        t_max = self.thrust_tables["max"](mach, h_ft)
+        t = np.where(pw < 50.0, t_idle + (t_mil - t_idle) * pw * 0.02, t_mil + (t_max - t_mil) * (pw - 50.0) * 0.02)
+        return t * LBF

@@ -1,0 +1,44 @@
+"""Batched table lookup: linear (bilinear) interpolation, linear extrapolation beyond the ends.
+
+Extrapolating from the end interval is what Stevens & Lewis' index clamping does; the
+state region X keeps attainable points inside the data, so extrapolation only ever shapes
+Newton iterates on their way in or out.
+"""
+from __future__ import annotations
+
+import numpy as np
+
+
+def _locate(bp: np.ndarray, x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Interval index i (clipped to the end intervals) and fraction t, x = bp[i] + t (bp[i+1]-bp[i])."""
+    i = np.clip(np.searchsorted(bp, x, side="right") - 1, 0, bp.size - 2)
+    t = (x - bp[i]) / (bp[i + 1] - bp[i])
+    return i, t
+
+
+class Table1D:
+    def __init__(self, bp, data):
+        self.bp = np.asarray(bp, dtype=float)
+        self.data = np.asarray(data, dtype=float)
+
+    def __call__(self, x):
+        i, t = _locate(self.bp, np.asarray(x, dtype=float))
+        d = self.data
+        return d[i] + t * (d[i + 1] - d[i])
+
+
+class Table2D:
+    """data[j, k] at (bp0[j], bp1[k]); called as table(x0, x1)."""
+
+    def __init__(self, bp0, bp1, data):
+        self.bp0 = np.asarray(bp0, dtype=float)
+        self.bp1 = np.asarray(bp1, dtype=float)
+        self.data = np.asarray(data, dtype=float)
+
+    def __call__(self, x0, x1):
+        i, s = _locate(self.bp0, np.asarray(x0, dtype=float))
+        k, t = _locate(self.bp1, np.asarray(x1, dtype=float))
+        d = self.data
+        a = d[i, k] + t * (d[i, k + 1] - d[i, k])
+        b = d[i + 1, k] + t * (d[i + 1, k + 1] - d[i + 1, k])
+        return a + s * (b - a)

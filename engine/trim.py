@@ -1,0 +1,399 @@
+"""Constrained trim, batched: Newton-Raphson on f(x, u) = 0, g(x, u) = y (paper eqs. 15-16).
+
+Unknowns z = (x, u), n + m of them, for N points at once.  Each iteration evaluates the
+residual at z and at z + h_j e_j for every unknown j in one vectorised call of
+N (n + m + 1) rows: a forward-difference Jacobian.  Forward rather than central differences
+because Newton only needs a Jacobian good enough to contract (relative error ~1e-8 costs
+nothing in the number of iterations) and it halves the cost; the stored A and B are then
+taken once, at the converged point, by central differences (``linearize``).
+
+Steps are limited: the whole increment is scaled so that no |dz_i| exceeds ``max_step``
+times that variable's range (its interval in X or U).  Convergence is judged on the
+increments relative to each variable's range (``step_tol``) and confirmed on the residual
+(``residual_tol``).  An iterate may wander past X or U by ``excursion`` of a range (the tables
+extrapolate linearly); further out it is stopped and the variable that left is reported.
+A converged point is attainable when x is strictly inside X and u strictly inside U;
+otherwise the variable furthest outside (in fractions of its range) names the reason.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field, replace
+
+import numpy as np
+
+from .aircraft import Aircraft
+from .atmosphere import FlightCondition
+from .constraints import constraint_residual, validate_constraints, validate_names
+from .equations import FULL, REDUCED, Dynamics, System
+from .errors import SpecError
+from .stability import NOT_CLASSIFIED, class_name, classify
+
+ATTAINABLE, CONTROL_SATURATED, STATE_OUTSIDE, NOT_CONVERGED, SINGULAR = range(5)
+STATUS_NAMES = ("attainable", "control_saturated", "state_outside", "not_converged", "singular_jacobian")
+
+_EPS = np.finfo(float).eps
+
+
+@dataclass(frozen=True)
+class TrimOptions:
+    """Newton options.  Ranges are those of X and U (see ``TrimProblem.lower/upper``)."""
+
+    max_iterations: int = 30
+    step_tol: float = 1e-10
+    residual_tol: float = 1e-9
+    max_step: float = 0.5
+    excursion: float = 0.25
+    fd_step: float = math.sqrt(_EPS)
+
+    def for_start(self) -> "TrimOptions":
+        """The paper's start-point options: limited steps and more iterations."""
+        return replace(self, max_step=min(self.max_step, 0.05), max_iterations=max(self.max_iterations, 300))
+
+    def as_dict(self) -> dict:
+        return {k: getattr(self, k) for k in self.__dataclass_fields__}
+
+
+@dataclass
+class TrimBatch:
+    """Results for N points.  x (N, n), u (N, m) hold the last iterate of every point (for an
+    unattainable point: where Newton stopped); A (N, n, n), B (N, n, m), eigenvalues (N, n),
+    eigenvectors (N, n, n; columns) are NaN unless attainable.  ``limit`` indexes
+    ``states + controls`` (-1: none), ``limit_side`` is -1 (min) or +1 (max), ``limit_value``
+    the value that variable had (SI)."""
+
+    system: System
+    constraint_names: tuple[str, ...]
+    y: np.ndarray
+    x: np.ndarray
+    u: np.ndarray
+    status: np.ndarray
+    limit: np.ndarray
+    limit_side: np.ndarray
+    limit_value: np.ndarray
+    iterations: np.ndarray
+    residual_norm: np.ndarray
+    A: np.ndarray
+    B: np.ndarray
+    eigenvalues: np.ndarray
+    eigenvectors: np.ndarray
+    stability: np.ndarray
+
+    @property
+    def attainable(self) -> np.ndarray:
+        return self.status == ATTAINABLE
+
+    def reason(self, i: int) -> str:
+        return describe_status(self.system, int(self.status[i]), int(self.limit[i]),
+                               int(self.limit_side[i]), float(self.limit_value[i]))
+
+    def point(self, i: int) -> "TrimResult":
+        return TrimResult(batch=self, index=i)
+
+
+@dataclass(frozen=True)
+class TrimResult:
+    """One point of a TrimBatch, with the same fields as scalars; never None."""
+
+    batch: TrimBatch
+    index: int
+
+    def __getattr__(self, name):
+        if name in ("x", "u", "A", "B", "eigenvalues", "eigenvectors", "y"):
+            return getattr(self.batch, name)[self.index]
+        raise AttributeError(name)
+
+    @property
+    def status(self) -> str:
+        return STATUS_NAMES[int(self.batch.status[self.index])]
+
+    @property
+    def attainable(self) -> bool:
+        return bool(self.batch.status[self.index] == ATTAINABLE)
+
+    @property
+    def reason(self) -> str:
+        return self.batch.reason(self.index)
+
+    @property
+    def iterations(self) -> int:
+        return int(self.batch.iterations[self.index])
+
+    @property
+    def residual_norm(self) -> float:
+        return float(self.batch.residual_norm[self.index])
+
+    @property
+    def stability_class(self) -> str:
+        return class_name(int(self.batch.stability[self.index]))
+
+    @property
+    def limit(self) -> str | None:
+        k = int(self.batch.limit[self.index])
+        return None if k < 0 else (self.batch.system.states + self.batch.system.controls)[k]
+
+    @property
+    def state(self) -> dict[str, float]:
+        return dict(zip(self.batch.system.states, map(float, self.x)))
+
+    @property
+    def controls(self) -> dict[str, float]:
+        return dict(zip(self.batch.system.controls, map(float, self.u)))
+
+
+def describe_status(system: System, status: int, limit: int, side: int, value: float) -> str:
+    names = system.states + system.controls
+    if status == ATTAINABLE:
+        return "attainable"
+    if status in (CONTROL_SATURATED, STATE_OUTSIDE) and limit >= 0:
+        what = "control" if status == CONTROL_SATURATED else "state"
+        unit = "" if names[limit] in ("throttle",) else " (SI)"
+        return f"{what} {names[limit]} beyond its {'max' if side > 0 else 'min'} (value {value:.6g}{unit})"
+    return STATUS_NAMES[status].replace("_", " ")
+
+
+class TrimProblem:
+    """A constrained trim problem: aircraft, flight condition, system, constraint names.
+
+    For the reduced system V is the flight condition's speed; for the full system the
+    flight condition fixes altitude (density, speed of sound) and V is a state.
+    """
+
+    def __init__(self, aircraft: Aircraft, condition: FlightCondition, system: System | str,
+                 constraint_names: tuple[str, ...] | list[str]):
+        from .equations import SYSTEMS
+
+        if isinstance(system, str):
+            if system not in SYSTEMS:
+                raise SpecError(f"unknown system {system!r}; known: {', '.join(SYSTEMS)}")
+            system = SYSTEMS[system]
+        self.system = system
+        self.constraint_names = validate_names(system, constraint_names)
+        self.aircraft = aircraft
+        self.condition = condition
+        self.dyn = Dynamics(aircraft, condition, system)
+        n, m = system.n, system.m
+        lo = np.empty(n + m)
+        hi = np.empty(n + m)
+        hard_lo = np.full(n + m, -np.inf)
+        hard_hi = np.full(n + m, np.inf)
+        bounds = {
+            "p": (-aircraft.rate_max, aircraft.rate_max),
+            "q": (-aircraft.rate_max, aircraft.rate_max),
+            "r": (-aircraft.rate_max, aircraft.rate_max),
+            "alpha": aircraft.alpha_range,
+            "beta": aircraft.beta_range,
+            "V": (aircraft.mach_range[0] * condition.air.a, aircraft.mach_range[1] * condition.air.a),
+            "theta": (-math.pi / 2, math.pi / 2),
+            "phi": (-math.pi, math.pi),
+        }
+        # where the equations themselves break down (sec beta, tan theta, 1/V): never step past
+        hard = {"beta": (-1.4, 1.4), "theta": (-1.5, 1.5), "V": (1.0, np.inf), "alpha": (-1.5, 1.5)}
+        for i, s in enumerate(system.states):
+            lo[i], hi[i] = bounds[s]
+            if s in hard:
+                hard_lo[i], hard_hi[i] = hard[s]
+        lo[n:] = aircraft.control_min[:m]
+        hi[n:] = aircraft.control_max[:m]
+        self.lower, self.upper = lo, hi
+        self.range = hi - lo
+        self.hard_lower, self.hard_upper = hard_lo, hard_hi
+
+    # -- the augmented system ------------------------------------------------------
+    def residual(self, z: np.ndarray, y: np.ndarray) -> np.ndarray:
+        """[f(x, u); g(x, u) - y], (N, n + m)."""
+        n = self.system.n
+        x, u = z[:, :n], z[:, n:]
+        xdot, load = self.dyn.f_and_load(x, u)
+        return np.concatenate([xdot, constraint_residual(self.system, self.constraint_names, x, load, y)], axis=1)
+
+    def residual_jacobian(self, z: np.ndarray, y: np.ndarray, fd_step: float):
+        """Residual (N, k) and forward-difference Jacobian (N, k, k), one batched evaluation."""
+        N, k = z.shape
+        h = fd_step * np.maximum(np.abs(z), self.range)  # (N, k)
+        zz = np.repeat(z[:, None, :], k + 1, axis=1)
+        idx = np.arange(k)
+        zz[:, idx + 1, idx] += h
+        R = self.residual(zz.reshape(N * (k + 1), k), np.repeat(y, k + 1, axis=0)).reshape(N, k + 1, k)
+        F = R[:, 0, :]
+        J = ((R[:, 1:, :] - F[:, None, :]) / h[:, :, None]).transpose(0, 2, 1)
+        return F, J
+
+    def default_guess(self, y: np.ndarray) -> np.ndarray:
+        """A start guess for each row of y (N, k): level-ish flight at the given parameters."""
+        y = np.atleast_2d(y)
+        N = y.shape[0]
+        c = dict(zip(self.constraint_names, y.T))
+        n = self.system.n
+        z = np.zeros((N, n + self.system.m))
+        alpha = c.get("alpha", np.full(N, 5.0 * math.pi / 180))
+        beta = c.get("beta", np.zeros(N))
+        z[:, 3], z[:, 4] = alpha, beta
+        if self.system is REDUCED:
+            w = c.get("omega_v", np.zeros(N))
+            z[:, 0] = w * np.cos(alpha) * np.cos(beta)
+            z[:, 1] = w * np.sin(beta)
+            z[:, 2] = w * np.sin(alpha) * np.cos(beta)
+            return z
+        V = c.get("V", np.full(N, self.condition.V))
+        gamma = c.get("gamma", np.zeros(N))
+        if "turn_rate" in c:
+            omega = c["turn_rate"]
+        elif "radius" in c:
+            omega = V * np.cos(gamma) / c["radius"]
+        else:
+            omega = np.zeros(N)
+        g = self.condition.air.g
+        phi = c.get("phi", np.arctan(V * omega / g))
+        theta = gamma + alpha * np.cos(phi)
+        z[:, 5], z[:, 6], z[:, 7] = V, theta, phi
+        z[:, 0] = -omega * np.sin(theta)
+        z[:, 1] = omega * np.sin(phi) * np.cos(theta)
+        z[:, 2] = omega * np.cos(phi) * np.cos(theta)
+        z[:, n + 3] = 0.5  # throttle
+        return z
+
+    # -- Newton ----------------------------------------------------------------------
+    def solve(self, y: np.ndarray, z0: np.ndarray | None = None, options: TrimOptions = TrimOptions(),
+              *, linearize_result: bool = True) -> TrimBatch:
+        """Trim every row of y (N, k) from the guesses z0 (N, n + m); never raises on divergence."""
+        y = np.atleast_2d(np.asarray(y, dtype=float))
+        N, kc = y.shape
+        n, m = self.system.n, self.system.m
+        k = n + m
+        if kc != m:
+            raise SpecError(f"expected {m} constraint values per point, got {kc}")
+        z = self.default_guess(y) if z0 is None else np.array(np.atleast_2d(z0), dtype=float)
+        if z.shape != (N, k):
+            raise SpecError(f"guess has shape {z.shape}, expected {(N, k)}")
+        status = np.full(N, NOT_CONVERGED, dtype=np.int8)
+        limit = np.full(N, -1, dtype=np.int8)
+        side = np.zeros(N, dtype=np.int8)
+        limit_value = np.full(N, np.nan)
+        iterations = np.zeros(N, dtype=np.int16)
+        residual_norm = np.full(N, np.nan)
+        active = np.arange(N)
+        rng = self.range
+        soft_lo = self.lower - options.excursion * rng
+        soft_hi = self.upper + options.excursion * rng
+        stop_lo = np.maximum(soft_lo, self.hard_lower)
+        stop_hi = np.minimum(soft_hi, self.hard_upper)
+        converged_idx = []
+        for _ in range(options.max_iterations):
+            if active.size == 0:
+                break
+            za, ya = z[active], y[active]
+            F, J = self.residual_jacobian(za, ya, options.fd_step)
+            dz, singular = _solve(J, -F)
+            bad = singular | ~np.all(np.isfinite(dz), axis=1)
+            rel = np.max(np.abs(dz) / rng, axis=1)
+            factor = np.minimum(1.0, options.max_step / np.where(bad, 1.0, np.maximum(rel, 1e-300)))
+            za = za + np.where(bad[:, None], 0.0, factor[:, None] * dz)
+            z[active] = za
+            iterations[active] += 1
+            # stopped: singular Jacobian, or an iterate past the excursion band
+            status[active[bad]] = SINGULAR
+            over = np.maximum((za - stop_hi) / rng, (stop_lo - za) / rng)
+            out = (np.max(over, axis=1) > 0) & ~bad
+            if np.any(out):
+                _mark_limit(self.system, active[out], za[out], over[out], za[out] > stop_hi,
+                            status, limit, side, limit_value)
+            done = (factor >= 1.0) & (rel < options.step_tol) & ~bad & ~out
+            converged_idx.append(active[done])
+            active = active[~(bad | out | done)]
+        conv = np.concatenate(converged_idx) if converged_idx else np.zeros(0, dtype=int)
+        if conv.size:
+            F = self.residual(z[conv], y[conv])
+            rn = np.max(np.abs(F), axis=1)
+            residual_norm[conv] = rn
+            ok = np.isfinite(rn) & (rn <= options.residual_tol)
+            zc = z[conv]
+            excess = np.maximum((zc - self.upper) / rng, (self.lower - zc) / rng)
+            inside = np.all(excess < 0, axis=1)
+            status[conv[ok & inside]] = ATTAINABLE
+            sat = ok & ~inside
+            if np.any(sat):
+                _mark_limit(self.system, conv[sat], zc[sat], excess[sat], zc[sat] > self.upper,
+                            status, limit, side, limit_value)
+        stopped = np.setdiff1d(np.arange(N), conv)
+        if stopped.size:
+            F = self.residual(z[stopped], y[stopped])
+            residual_norm[stopped] = np.max(np.abs(F), axis=1)
+        x, u = z[:, :n].copy(), z[:, n:].copy()
+        A = np.full((N, n, n), np.nan)
+        B = np.full((N, n, m), np.nan)
+        ev = np.full((N, n), np.nan + 0j)
+        evec = np.full((N, n, n), np.nan + 0j)
+        cls = np.full(N, NOT_CLASSIFIED, dtype=np.int8)
+        att = np.flatnonzero(status == ATTAINABLE)
+        if linearize_result and att.size:
+            A[att], B[att] = linearize(self, x[att], u[att])
+            w, v = np.linalg.eig(A[att])
+            ev[att], evec[att] = w, v
+            cls[att] = classify(w)
+        return TrimBatch(self.system, self.constraint_names, y, x, u, status, limit, side, limit_value,
+                         iterations, residual_norm, A, B, ev, evec, cls)
+
+
+def _mark_limit(system, idx, z, excess, above, status, limit, side, limit_value):
+    """Record the variable furthest outside its interval for each point of idx."""
+    j = np.argmax(excess, axis=1)
+    rows = np.arange(idx.size)
+    n = system.n
+    status[idx] = np.where(j >= n, CONTROL_SATURATED, STATE_OUTSIDE)
+    limit[idx] = j
+    side[idx] = np.where(above[rows, j], 1, -1)
+    limit_value[idx] = z[rows, j]
+
+
+def _solve(J: np.ndarray, b: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Solve J dz = b for a stack; singular systems give NaN rows and a True flag."""
+    singular = np.zeros(J.shape[0], dtype=bool)
+    try:
+        dz = np.linalg.solve(J, b[..., None])[..., 0]
+    except np.linalg.LinAlgError:
+        dz = np.empty_like(b)
+        for i in range(J.shape[0]):
+            try:
+                dz[i] = np.linalg.solve(J[i], b[i])
+            except np.linalg.LinAlgError:
+                dz[i] = np.nan
+                singular[i] = True
+    return dz, singular
+
+
+def linearize(problem: TrimProblem, x: np.ndarray, u: np.ndarray, *, rel_step: float | None = None):
+    """A = f_x (N, n, n) and B = f_u (N, n, m) by central differences, one batched call.
+
+    Step h_j = rel_step * max(|z_j|, range_j), rel_step = eps^(1/3) by default (the
+    optimum for a central difference: truncation ~h^2, rounding ~eps/h).
+    """
+    dyn = problem.dyn
+    n, m = problem.system.n, problem.system.m
+    k = n + m
+    z = np.concatenate([x, u], axis=1)
+    N = z.shape[0]
+    step = _EPS ** (1.0 / 3.0) if rel_step is None else rel_step
+    h = step * np.maximum(np.abs(z), problem.range)
+    idx = np.arange(k)
+    zp = np.repeat(z[:, None, :], k, axis=1)
+    zm = zp.copy()
+    zp[:, idx, idx] += h
+    zm[:, idx, idx] -= h
+    both = np.concatenate([zp, zm], axis=1).reshape(N * 2 * k, k)
+    F = dyn.f(both[:, :n], both[:, n:]).reshape(N, 2, k, n)
+    D = ((F[:, 0] - F[:, 1]) / (2.0 * h[:, :, None])).transpose(0, 2, 1)  # (N, n, k)
+    return D[:, :, :n], D[:, :, n:]
+
+
+def trim(aircraft: Aircraft, condition: FlightCondition, system: System | str, constraints: dict[str, float],
+         *, guess: np.ndarray | None = None, options: TrimOptions | None = None) -> TrimResult:
+    """Trim one point: constraints by name (SI / radians), e.g. {"V": 153.0, "gamma": 0, ...}.
+
+    Without a guess the start-point options (limited steps, more iterations) are used.
+    """
+    problem = TrimProblem(aircraft, condition, system, tuple(constraints))
+    names, y = validate_constraints(problem.system, constraints)
+    opts = options if options is not None else TrimOptions().for_start()
+    batch = problem.solve(y[None, :], None if guess is None else np.atleast_2d(guess), opts)
+    return batch.point(0)
