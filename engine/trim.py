@@ -28,6 +28,7 @@ from .constraints import constraint_residual, validate_constraints, validate_nam
 from .equations import FULL, REDUCED, Dynamics, System
 from .errors import SpecError
 from .stability import NOT_CLASSIFIED, class_name, classify
+from .units import display_value
 
 ATTAINABLE, CONTROL_SATURATED, STATE_OUTSIDE, NOT_CONVERGED, SINGULAR = range(5)
 STATUS_NAMES = ("attainable", "control_saturated", "state_outside", "not_converged", "singular_jacobian")
@@ -60,7 +61,7 @@ class TrimBatch:
     unattainable point: where Newton stopped); A (N, n, n), B (N, n, m), eigenvalues (N, n),
     eigenvectors (N, n, n; columns) are NaN unless attainable.  ``limit`` indexes
     ``states + controls`` (-1: none), ``limit_side`` is -1 (min) or +1 (max), ``limit_value``
-    the value that variable had (SI)."""
+    the value that variable had (SI).  ``converged``: Newton converged (inside X and U or not)."""
 
     system: System
     constraint_names: tuple[str, ...]
@@ -78,6 +79,7 @@ class TrimBatch:
     eigenvalues: np.ndarray
     eigenvectors: np.ndarray
     stability: np.ndarray
+    converged: np.ndarray
 
     @property
     def attainable(self) -> np.ndarray:
@@ -147,8 +149,8 @@ def describe_status(system: System, status: int, limit: int, side: int, value: f
         return "attainable"
     if status in (CONTROL_SATURATED, STATE_OUTSIDE) and limit >= 0:
         what = "control" if status == CONTROL_SATURATED else "state"
-        unit = "" if names[limit] in ("throttle",) else " (SI)"
-        return f"{what} {names[limit]} beyond its {'max' if side > 0 else 'min'} (value {value:.6g}{unit})"
+        shown, unit = display_value(names[limit], value)
+        return f"{what} {names[limit]} beyond its {'max' if side > 0 else 'min'} ({shown:.4g}{unit})"
     return STATUS_NAMES[status].replace("_", " ")
 
 
@@ -331,8 +333,10 @@ class TrimProblem:
             w, v = np.linalg.eig(A[att])
             ev[att], evec[att] = w, v
             cls[att] = classify(w)
+        converged = np.zeros(N, dtype=bool)
+        converged[conv] = np.isfinite(residual_norm[conv]) & (residual_norm[conv] <= options.residual_tol)
         return TrimBatch(self.system, self.constraint_names, y, x, u, status, limit, side, limit_value,
-                         iterations, residual_norm, A, B, ev, evec, cls)
+                         iterations, residual_norm, A, B, ev, evec, cls, converged)
 
 
 def _mark_limit(system, idx, z, excess, above, status, limit, side, limit_value):

@@ -33,3 +33,21 @@ UNIT_KINDS = {
     "rate": RATE,
     "force": FORCE,
 }
+
+
+_DISPLAY = {"rad": (1.0 / DEG, " deg"), "rad/s": (1.0 / DEG, " deg/s"), "m/s": (1.0, " m/s"), "m": (1.0, " m"),
+            "1": (1.0, "")}
+
+
+def display_value(name: str, value: float) -> tuple[float, str]:
+    """A value of the named state/control/parameter in display units (degrees, deg/s)."""
+    from .equations import UNITS
+
+    factor, unit = _DISPLAY[UNITS.get(name, "1")]
+    return value * factor, unit
+
+
+def display_unit(name: str) -> str:
+    from .equations import UNITS
+
+    return _DISPLAY[UNITS.get(name, "1")][1].strip()

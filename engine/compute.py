@@ -1,0 +1,503 @@
+"""Sections, stacks and lines: grids of constrained trims with continuation.
+
+Algorithm (2-D; a line is the 1-D case):
+1. Start: the grid point nearest the centre is trimmed from a default guess with the
+   paper's start options (limited steps, more iterations).
+2. Flood: in waves, every unsolved point next to a converged point is seeded from that
+   neighbour's solution; a whole wave is one batched Newton solve.  Converged points
+   outside X or U (a saturated control) seed their neighbours too, so the flood crosses
+   saturated bands and reaches regions beyond them.  A point that fails from one
+   neighbour is retried from each of its other converged neighbours before it is called
+   unattainable.  Waves rather than rows: a wave is as wide as the front (tens to hundreds
+   of points, so numpy's per-call cost is spread), and every point is seeded from an
+   adjacent solution, which a row-by-row sweep cannot give to points whose row-neighbour
+   failed.
+3. Multi-start: a coarse sub-grid (every ~1/6 of each axis) is trimmed from default
+   guesses.  Points the flood did not reach seed a new flood (islands not connected to the
+   start).  Where a coarse point converges to a different attainable equilibrium from the
+   one the flood found, it is kept in ``Section.alternates``: the stored grid shows the
+   flood's (continuation) solution, and the explorer and ``aeset info`` list the others.
+A stack solves each slice first from the previous slice's solution at the same grid point,
+then floods and multi-starts within the slice.
+"""
+from __future__ import annotations
+
+import hashlib
+import json
+import math
+import time
+from dataclasses import dataclass, field, replace
+from datetime import datetime, timezone
+
+import numpy as np
+
+from .aircraft import Aircraft, load_aircraft
+from .atmosphere import ALTITUDE_MAX, ATMOSPHERES, FlightCondition
+from .constraints import PARAMETERS, validate_names
+from .equations import SYSTEMS, UNITS
+from .errors import AesetError, SpecError
+from .section import Axis, Section
+from .stability import NOT_CLASSIFIED, classify, unstable_counts
+from .trim import (ATTAINABLE, CONTROL_SATURATED, STATE_OUTSIDE, STATUS_NAMES, TrimOptions, TrimProblem,
+                   linearize)
+from .units import DEG, display_value
+
+CONDITION_AXES = ("altitude", "mach")
+MAX_POINTS = 200_000
+
+
+class Cancelled(AesetError):
+    """The computation was cancelled by the caller."""
+
+
+@dataclass(frozen=True)
+class AxisSpec:
+    """One grid axis: a maneuver parameter or altitude/mach, SI values, ``count`` points."""
+
+    name: str
+    start: float
+    stop: float
+    count: int
+
+    def values(self) -> np.ndarray:
+        return np.linspace(self.start, self.stop, self.count)
+
+
+@dataclass(frozen=True)
+class SectionSpec:
+    """What to compute.  All values SI and radians.
+
+    ``constraints`` is the constraint set (names of the system's maneuver parameters, one per
+    control); each is either on an axis or in ``fixed``.  For the full system ``V`` may be
+    left out of both: it is then the flight condition's speed (Mach times the speed of sound,
+    point by point when mach or altitude is an axis).
+    """
+
+    aircraft: str
+    system: str
+    constraints: tuple[str, ...]
+    axes: tuple[AxisSpec, ...]
+    fixed: tuple[tuple[str, float], ...] = ()
+    altitude: float = 5000.0
+    mach: float = 0.4
+    atmosphere: str = "isa"
+    x_cg: float | None = None
+    h_x: float | None = None
+    options: TrimOptions = field(default_factory=TrimOptions)
+    title: str = ""
+
+    @property
+    def fixed_dict(self) -> dict[str, float]:
+        return dict(self.fixed)
+
+    def to_dict(self) -> dict:
+        return {
+            "aircraft": self.aircraft, "system": self.system, "constraints": list(self.constraints),
+            "axes": [[a.name, a.start, a.stop, a.count] for a in self.axes],
+            "fixed": {k: v for k, v in self.fixed}, "altitude": self.altitude, "mach": self.mach,
+            "atmosphere": self.atmosphere, "x_cg": self.x_cg, "h_x": self.h_x,
+            "options": self.options.as_dict(), "title": self.title,
+        }
+
+    @classmethod
+    def from_dict(cls, d: dict) -> "SectionSpec":
+        try:
+            return cls(
+                aircraft=d["aircraft"], system=d["system"], constraints=tuple(d["constraints"]),
+                axes=tuple(AxisSpec(str(a[0]), float(a[1]), float(a[2]), int(a[3])) for a in d["axes"]),
+                fixed=tuple(sorted((str(k), float(v)) for k, v in d.get("fixed", {}).items())),
+                altitude=float(d.get("altitude", 5000.0)), mach=float(d.get("mach", 0.4)),
+                atmosphere=d.get("atmosphere", "isa"), x_cg=d.get("x_cg"), h_x=d.get("h_x"),
+                options=TrimOptions(**d.get("options", {})), title=d.get("title", ""))
+        except (KeyError, TypeError, ValueError, IndexError) as e:
+            raise SpecError(f"malformed section spec ({type(e).__name__}: {e})") from None
+
+    def with_axes(self, *axes: AxisSpec) -> "SectionSpec":
+        return replace(self, axes=tuple(axes))
+
+
+def engine_version() -> str:
+    from . import __version__
+
+    return __version__
+
+
+def spec_key(spec: SectionSpec, aircraft: Aircraft) -> str:
+    """Cache key: aircraft fingerprint, the spec with its options, and the engine version."""
+    blob = json.dumps({"fingerprint": aircraft.fingerprint, "spec": spec.to_dict(),
+                       "engine": engine_version()}, sort_keys=True)
+    return hashlib.sha256(blob.encode()).hexdigest()[:24]
+
+
+def _fmt(name: str, value: float) -> str:
+    v, unit = display_value(name, value)
+    return f"{v:g}{unit}"
+
+
+def resolve_aircraft(spec: SectionSpec, extra_dirs=()) -> Aircraft:
+    ac = load_aircraft(spec.aircraft, extra_dirs=extra_dirs)
+    if spec.x_cg is not None:
+        ac = ac.with_x_cg(spec.x_cg)
+    if spec.h_x is not None:
+        ac = ac.with_rotor_momentum(spec.h_x)
+    return ac
+
+
+def validate_spec(spec: SectionSpec, aircraft: Aircraft) -> None:
+    """Raise SpecError with one line for the first fault found."""
+    if spec.system not in SYSTEMS:
+        raise SpecError(f"unknown system {spec.system!r}; known: {', '.join(SYSTEMS)}")
+    system = SYSTEMS[spec.system]
+    names = validate_names(system, spec.constraints)
+    if spec.atmosphere not in ATMOSPHERES:
+        raise SpecError(f"unknown atmosphere {spec.atmosphere!r}; known: {', '.join(ATMOSPHERES)}")
+    if not 1 <= len(spec.axes) <= 3:
+        raise SpecError(f"a section has 1 (line), 2 (section) or 3 (stack) axes, got {len(spec.axes)}")
+    seen = set()
+    for a in spec.axes:
+        if a.name not in names and a.name not in CONDITION_AXES:
+            allowed = ", ".join(list(names) + list(CONDITION_AXES))
+            raise SpecError(f"axis {a.name!r} is neither a maneuver parameter of the constraint set "
+                            f"({', '.join(names)}) nor a flight-condition parameter; allowed: {allowed}")
+        if a.name in seen:
+            raise SpecError(f"axis {a.name!r} appears twice")
+        seen.add(a.name)
+        if not (isinstance(a.count, int) and a.count >= 2):
+            raise SpecError(f"axis {a.name}: count must be an integer >= 2, got {a.count!r}")
+        if not (math.isfinite(a.start) and math.isfinite(a.stop)):
+            raise SpecError(f"axis {a.name}: start and stop must be finite")
+        if not a.start < a.stop:
+            word = "empty" if a.start == a.stop else "reversed"
+            raise SpecError(f"axis {a.name}: {word} range {_fmt(a.name, a.start)} .. {_fmt(a.name, a.stop)}")
+    npts = math.prod(a.count for a in spec.axes)
+    if npts > MAX_POINTS:
+        raise SpecError(f"{npts} grid points is more than the limit of {MAX_POINTS}")
+    fixed = spec.fixed_dict
+    for k, v in fixed.items():
+        if k not in names:
+            raise SpecError(f"fixed parameter {k!r} is not in the constraint set ({', '.join(names)})")
+        if k in seen:
+            raise SpecError(f"{k!r} is both an axis and fixed")
+        if not math.isfinite(v):
+            raise SpecError(f"fixed parameter {k} must be finite")
+    for k in names:
+        if k not in seen and k not in fixed and not (k == "V" and system.name == "full"):
+            raise SpecError(f"maneuver parameter {k!r} needs a fixed value or an axis")
+    # values outside the aircraft's data validity
+    checks = {"alpha": aircraft.alpha_range, "beta": aircraft.beta_range, "mach": aircraft.mach_range,
+              "altitude": (0.0, ALTITUDE_MAX)}
+    spans = {a.name: (a.start, a.stop) for a in spec.axes}
+    for k, v in fixed.items():
+        spans.setdefault(k, (v, v))
+    spans.setdefault("mach", (spec.mach, spec.mach))
+    spans.setdefault("altitude", (spec.altitude, spec.altitude))
+    for k, (lo, hi) in spans.items():
+        if k in checks:
+            vlo, vhi = checks[k]
+            if lo < vlo - 1e-12 or hi > vhi + 1e-12:
+                raise SpecError(f"{k} {_fmt(k, lo)} .. {_fmt(k, hi)} is outside {aircraft.name}'s data validity "
+                                f"{_fmt(k, vlo)} .. {_fmt(k, vhi)}")
+    for k in ("n_z", "n_y"):
+        pass
+    if "radius" in spans and spans["radius"][0] <= 0.0 <= spans["radius"][1]:
+        raise SpecError("radius must not be zero: positive for right turns, negative for left")
+
+
+class _Grid:
+    """The flat list of grid points and their trim problems (one per flight condition)."""
+
+    def __init__(self, spec: SectionSpec, aircraft: Aircraft):
+        self.spec = spec
+        self.aircraft = aircraft
+        self.system = SYSTEMS[spec.system]
+        self.names = validate_names(self.system, spec.constraints)
+        self.axes = [a.values() for a in spec.axes]
+        self.shape = tuple(a.count for a in spec.axes)
+        self.P = math.prod(self.shape)
+        mesh = np.meshgrid(*self.axes, indexing="ij")
+        coords = {a.name: m.ravel() for a, m in zip(spec.axes, mesh)}
+        alt = coords.get("altitude", np.full(self.P, spec.altitude))
+        mach = coords.get("mach", np.full(self.P, spec.mach))
+        fixed = spec.fixed_dict
+        # a trim problem per flight condition; for the full system Mach only sets V
+        cond_mach = mach if self.system.name == "reduced" else np.zeros(self.P)
+        keys = np.stack([alt, cond_mach], axis=1)
+        uniq, self.group = np.unique(keys, axis=0, return_inverse=True)
+        self.group = self.group.ravel()
+        self.problems = []
+        for a_, m_ in uniq:
+            fc = FlightCondition.from_mach(float(a_), float(m_) if m_ > 0 else spec.mach, spec.atmosphere)
+            self.problems.append(TrimProblem(aircraft, fc, self.system, self.names))
+        y = np.empty((self.P, len(self.names)))
+        for j, name in enumerate(self.names):
+            if name in coords:
+                y[:, j] = coords[name]
+            elif name in fixed:
+                y[:, j] = fixed[name]
+            else:  # V of the full system from the flight condition
+                a_sound = np.array([p.condition.air.a for p in self.problems])[self.group]
+                y[:, j] = mach * a_sound
+        self.y = y
+        k = self.system.n + self.system.m
+        self.k = k
+        self.lower = self.problems[0].lower.copy()
+        self.upper = self.problems[0].upper.copy()
+        self.range = self.problems[0].range
+
+    def solve(self, idx: np.ndarray, z0: np.ndarray | None, options: TrimOptions):
+        """Trim grid points idx from seeds z0 (or default guesses); returns a dict of arrays."""
+        out = None
+        for g in np.unique(self.group[idx]):
+            sel = np.flatnonzero(self.group[idx] == g)
+            prob = self.problems[g]
+            seeds = None if z0 is None else z0[sel]
+            b = prob.solve(self.y[idx[sel]], seeds, options, linearize_result=False)
+            if out is None:
+                out = {k: np.empty((idx.size,) + v.shape[1:], v.dtype) for k, v in _fields(b).items()}
+            for k, v in _fields(b).items():
+                out[k][sel] = v
+        return out
+
+    def default_guess(self, idx):
+        z = np.empty((idx.size, self.k))
+        for g in np.unique(self.group[idx]):
+            sel = np.flatnonzero(self.group[idx] == g)
+            z[sel] = self.problems[g].default_guess(self.y[idx[sel]])
+        return z
+
+
+def _fields(b):
+    return {"z": np.concatenate([b.x, b.u], axis=1), "status": b.status, "limit": b.limit,
+            "limit_side": b.limit_side, "limit_value": b.limit_value, "iterations": b.iterations,
+            "residual_norm": b.residual_norm, "converged": b.converged}
+
+
+class _State:
+    """Per-point results while a grid is being filled."""
+
+    def __init__(self, P, k):
+        self.z = np.full((P, k), np.nan)
+        self.status = np.full(P, 3, dtype=np.int8)
+        self.limit = np.full(P, -1, dtype=np.int8)
+        self.limit_side = np.zeros(P, dtype=np.int8)
+        self.limit_value = np.full(P, np.nan)
+        self.iterations = np.zeros(P, dtype=np.int16)
+        self.residual_norm = np.full(P, np.nan)
+        self.converged = np.zeros(P, dtype=bool)
+        self.done = np.zeros(P, dtype=bool)  # solved (converged) or given up
+
+    def store(self, idx, r, *, accept_all=True):
+        """Store results; a failure never overwrites an earlier converged solution."""
+        keep = r["converged"] | ~self.converged[idx]
+        i = idx[keep]
+        self.z[i] = r["z"][keep]
+        for k in ("status", "limit", "limit_side", "limit_value", "residual_norm", "converged"):
+            getattr(self, k)[i] = r[k][keep]
+        self.iterations[idx] += r["iterations"].astype(np.int16)
+
+
+class _Progress:
+    def __init__(self, callback, cancel, total):
+        self.callback, self.cancel, self.total = callback, cancel, max(total, 1)
+
+    def __call__(self, done, message=""):
+        if self.cancel is not None and self.cancel.is_set():
+            raise Cancelled("computation cancelled")
+        if self.callback is not None:
+            self.callback(min(1.0, done / self.total), message)
+
+
+def _neighbours(shape):
+    """For each axis direction, (offset in flat index, validity mask)."""
+    P = math.prod(shape)
+    grid_idx = np.unravel_index(np.arange(P), shape)
+    strides = [math.prod(shape[d + 1:]) for d in range(len(shape))]
+    out = []
+    for d in range(len(shape)):
+        for s in (-1, 1):
+            ok = (grid_idx[d] + s >= 0) & (grid_idx[d] + s < shape[d])
+            out.append((s * strides[d], ok))
+    return out
+
+
+def _flood(grid: _Grid, st: _State, points: np.ndarray, options: TrimOptions, progress, done_before: int,
+           axes_for_neighbours: tuple[int, ...] | None = None):
+    """Continuation over the points (flat indices of one section or slice) from converged points."""
+    shape = grid.shape
+    nbrs = _neighbours(shape)
+    if axes_for_neighbours is not None:
+        nbrs = [nb for j, nb in enumerate(nbrs) if j // 2 in axes_for_neighbours]
+    member = np.zeros(grid.P, dtype=bool)
+    member[points] = True
+    tried = np.zeros((grid.P, len(nbrs)), dtype=bool)
+    while True:
+        cand_pts, cand_seed = [], []
+        free = member & ~st.converged
+        free_idx = np.flatnonzero(free)
+        if free_idx.size == 0:
+            break
+        chosen = np.full(free_idx.size, -1)
+        best = np.full(free_idx.size, -1)
+        for j, (off, ok) in enumerate(nbrs):
+            valid = ok[free_idx] & ~tried[free_idx, j]
+            nb = np.where(valid, free_idx + off, 0)
+            good = valid & member[nb] & st.converged[nb]
+            # prefer an attainable neighbour over a converged-but-saturated one
+            rank = np.where(good, np.where(st.status[nb] == ATTAINABLE, 2, 1), 0)
+            better = rank > best
+            chosen = np.where(better & good, j, chosen)
+            best = np.maximum(best, rank)
+        sel = chosen >= 0
+        if not np.any(sel):
+            break
+        pts = free_idx[sel]
+        dirs = chosen[sel]
+        tried[pts, dirs] = True
+        offs = np.array([nbrs[j][0] for j in range(len(nbrs))])
+        seeds = st.z[pts + offs[dirs]]
+        r = grid.solve(pts, seeds, options)
+        st.store(pts, r)
+        progress(done_before + int(np.sum(st.converged[points])), "continuation")
+
+
+def _coarse_points(shape, points_mask=None):
+    idx = []
+    for n in shape:
+        step = max(1, round(n / 6))
+        idx.append(np.unique(np.r_[np.arange(step // 2, n, step), n // 2]))
+    mesh = np.meshgrid(*idx, indexing="ij")
+    return np.ravel_multi_index(tuple(m.ravel() for m in mesh), shape)
+
+
+def _fill(grid: _Grid, st: _State, points: np.ndarray, sub_shape_axes, options: TrimOptions, progress,
+          done_before: int, alternates: list, seed_first: bool):
+    """Start (unless seeded already), flood, multi-start islands, flood again."""
+    start_opts = options.for_start()
+    if not seed_first:
+        # the start point: nearest the centre of the points
+        centre = points[points.size // 2]
+        r = grid.solve(np.array([centre]), None, start_opts)
+        st.store(np.array([centre]), r)
+    _flood(grid, st, points, options, progress, done_before, sub_shape_axes)
+    # multi-start on a coarse sub-grid of these points
+    sub = np.array(sorted(set(points[_coarse_local(points, grid.shape, sub_shape_axes)])))
+    if sub.size:
+        r = grid.solve(sub, None, start_opts)
+        newly = r["converged"] & ~st.converged[sub]
+        if np.any(newly):
+            st.store(sub[newly], {k: v[newly] for k, v in r.items()})
+            _flood(grid, st, points, options, progress, done_before, sub_shape_axes)
+        # a different attainable equilibrium at a point the flood already solved
+        both = (r["status"] == ATTAINABLE) & (st.status[sub] == ATTAINABLE) & ~newly
+        if np.any(both):
+            diff = np.max(np.abs(r["z"][both] - st.z[sub[both]]) / grid.range, axis=1)
+            for i, dz, zz in zip(sub[both], diff, r["z"][both]):
+                if dz > 1e-4:
+                    alternates.append({"flat": int(i), "z": zz.tolist()})
+
+
+def _coarse_local(points, shape, axes_sel):
+    """Positions within ``points`` of a coarse sub-grid (points is one full section/slice)."""
+    coarse = set(_coarse_points(shape).tolist())
+    if axes_sel is None:
+        return np.array([i for i, p in enumerate(points) if p in coarse], dtype=int)
+    # a slice of a stack: coarse in the slice's own axes
+    idx = np.unravel_index(points, shape)
+    keep = np.ones(points.size, dtype=bool)
+    for d in axes_sel:
+        n = shape[d]
+        step = max(1, round(n / 6))
+        ok = np.zeros(n, dtype=bool)
+        ok[np.unique(np.r_[np.arange(step // 2, n, step), n // 2])] = True
+        keep &= ok[idx[d]]
+    return np.flatnonzero(keep)
+
+
+def compute(spec: SectionSpec, *, aircraft: Aircraft | None = None, extra_dirs=(), progress=None,
+            cancel=None) -> Section:
+    """Compute a line (1 axis), section (2) or stack (3).  ``progress(fraction, message)`` is
+    called as points converge; ``cancel.is_set()`` stops the work (raises Cancelled)."""
+    t0 = time.perf_counter()
+    ac = aircraft if aircraft is not None else resolve_aircraft(spec, extra_dirs)
+    validate_spec(spec, ac)
+    grid = _Grid(spec, ac)
+    st = _State(grid.P, grid.k)
+    prog = _Progress(progress, cancel, grid.P)
+    options = spec.options
+    alternates: list = []
+    prog(0, "start")
+    if len(grid.shape) < 3:
+        _fill(grid, st, np.arange(grid.P), None, options, prog, 0, alternates, seed_first=False)
+    else:
+        n0, n1, n2 = grid.shape
+        flat = np.arange(grid.P).reshape(grid.shape)
+        for j in range(n2):
+            pts = flat[:, :, j].ravel()
+            seeded = False
+            if j > 0:
+                prev = flat[:, :, j - 1].ravel()
+                ok = st.converged[prev]
+                if np.any(ok):
+                    r = grid.solve(pts[ok], st.z[prev[ok]], options)
+                    st.store(pts[ok], r)
+                    seeded = bool(np.any(r["converged"]))
+            _fill(grid, st, pts, (0, 1), options, prog, 0, alternates, seed_first=seeded)
+            prog(int(np.sum(st.converged)) + (grid.P - n0 * n1 * (j + 1)) * 0, f"slice {j + 1}/{n2}")
+    prog(grid.P, "linearising")
+    sec = _assemble(grid, st, ac, spec, alternates, time.perf_counter() - t0)
+    if progress is not None:
+        progress(1.0, "done")
+    return sec
+
+
+def _assemble(grid: _Grid, st: _State, ac: Aircraft, spec: SectionSpec, alternates, seconds) -> Section:
+    system = grid.system
+    n, m = system.n, system.m
+    P = grid.P
+    x = np.full((P, n), np.nan)
+    u = np.full((P, m), np.nan)
+    A = np.full((P, n, n), np.nan)
+    B = np.full((P, n, m), np.nan)
+    ev = np.full((P, n), np.nan + 0j)
+    evec = np.full((P, n, n), np.nan + 0j)
+    cls = np.full(P, NOT_CLASSIFIED, dtype=np.int8)
+    att = np.flatnonzero(st.status == ATTAINABLE)
+    for g in np.unique(grid.group[att]) if att.size else []:
+        i = att[grid.group[att] == g]
+        xa, ua = st.z[i, :n], st.z[i, n:]
+        Ai, Bi = linearize(grid.problems[g], xa, ua)
+        w, v = np.linalg.eig(Ai)
+        x[i], u[i], A[i], B[i], ev[i], evec[i] = xa, ua, Ai, Bi, w, v
+        cls[i] = classify(w)
+    shape = grid.shape
+    data = {
+        "x": x.reshape(shape + (n,)), "u": u.reshape(shape + (m,)), "A": A.reshape(shape + (n, n)),
+        "B": B.reshape(shape + (n, m)), "eigenvalues": ev.reshape(shape + (n,)),
+        "eigenvectors": evec.reshape(shape + (n, n)), "stability": cls.reshape(shape),
+        "status": st.status.reshape(shape), "limit": st.limit.reshape(shape),
+        "limit_side": st.limit_side.reshape(shape), "limit_value": st.limit_value.reshape(shape),
+        "iterations": st.iterations.reshape(shape), "residual_norm": st.residual_norm.reshape(shape),
+    }
+    alts = []
+    for a in alternates:
+        zz = np.array(a["z"])
+        g = grid.group[a["flat"]]
+        Ai, _ = linearize(grid.problems[g], zz[None, :n], zz[None, n:])
+        w = np.linalg.eigvals(Ai)
+        alts.append({"index": [int(i) for i in np.unravel_index(a["flat"], shape)], "x": zz[:n].tolist(),
+                     "u": zz[n:].tolist(), "stability": int(classify(w)[0]),
+                     "eigenvalues": [[float(l.real), float(l.imag)] for l in w[0]]})
+    attrs = {
+        "aircraft": ac.name, "aircraft_label": ac.label, "aircraft_caveat": ac.caveat,
+        "fingerprint": ac.fingerprint, "system": system.name, "constraints": list(grid.names),
+        "fixed": dict(spec.fixed), "condition": {"altitude": spec.altitude, "mach": spec.mach,
+                                                 "atmosphere": spec.atmosphere},
+        "x_cg": ac.x_cg, "h_x": ac.h_x, "options": spec.options.as_dict(), "spec": spec.to_dict(),
+        "engine_version": engine_version(), "created": datetime.now(timezone.utc).isoformat(timespec="seconds"),
+        "compute_seconds": round(seconds, 4), "title": spec.title,
+        "region_lower": grid.lower.tolist(), "region_upper": grid.upper.tolist(),
+        "state_units": [UNITS[s] for s in system.states], "control_units": [UNITS[c] for c in system.controls],
+    }
+    axes = [Axis(a.name, v, UNITS[a.name]) for a, v in zip(spec.axes, grid.axes)]
+    return Section(axes=axes, states=system.states, controls=system.controls, data=data, attrs=attrs,
+                   alternates=alts)
