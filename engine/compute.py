@@ -284,11 +284,12 @@ class _State:
         self.iterations = np.zeros(P, dtype=np.int16)
         self.residual_norm = np.full(P, np.nan)
         self.converged = np.zeros(P, dtype=bool)
-        self.done = np.zeros(P, dtype=bool)  # solved (converged) or given up
+        self.attempted = np.zeros(P, dtype=bool)
 
     def store(self, idx, r, *, accept_all=True):
         """Store results; a failure never overwrites an earlier converged solution."""
         keep = r["converged"] | ~self.converged[idx]
+        self.attempted[idx] = True
         i = idx[keep]
         self.z[i] = r["z"][keep]
         for k in ("status", "limit", "limit_side", "limit_value", "residual_norm", "converged"):
@@ -387,6 +388,14 @@ def _fill(grid: _Grid, st: _State, points: np.ndarray, sub_shape_axes, options: 
         if np.any(newly):
             st.store(sub[newly], {k: v[newly] for k, v in r.items()})
             _flood(grid, st, points, options, progress, done_before, sub_shape_axes)
+        # points no flood reached get their own start from a default guess: an island, or at
+        # least the reason why the point is unattainable
+        rest = points[~st.attempted[points]]
+        if rest.size:
+            r2 = grid.solve(rest, None, options)
+            st.store(rest, r2)
+            if np.any(r2["converged"]):
+                _flood(grid, st, points, options, progress, done_before, sub_shape_axes)
         # a different attainable equilibrium at a point the flood already solved
         both = (r["status"] == ATTAINABLE) & (st.status[sub] == ATTAINABLE) & ~newly
         if np.any(both):

@@ -1,0 +1,437 @@
+"""The ``aeset`` command line.  Degrees and deg/s at this edge, SI and radians inside and in --json."""
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+from .errors import AesetError
+from .units import DEG, FT, display_value
+
+EXAMPLES_TRIM = """examples:
+  aeset trim --aircraft f16-sl --system full --altitude-ft 0 --atmosphere stevens-lewis --xcg 0.35 \\
+      --set V_fps=502 --set gamma=0 --set turn_rate=0 --set beta=0 --json
+  aeset trim --aircraft f16-sl --system reduced --altitude-m 5000 --mach 0.4 \\
+      --set alpha=10 --set beta=0 --set omega_v=60
+"""
+EXAMPLES_COMPUTE = """examples:
+  aeset compute --preset f16-fig6a -o fig6a.h5
+  aeset compute --aircraft f16-sl --system reduced --altitude-m 5000 --mach 0.4 \\
+      --axis alpha=-10:45:40 --axis beta=-20:20:40 --set omega_v=0 -o ab.h5
+  aeset compute --aircraft f16-sl --system full --constraints V,turn_rate,gamma,beta --altitude-m 5000 \\
+      --mach 0.4 --axis turn_rate=-15:15:31 --axis gamma=-20:20:21 --set beta=0 -o helices.h5
+axes: NAME=START:STOP:COUNT in degrees / deg/s (or a unit suffix, e.g. radius_ft=, V_fps=);
+      altitude in m and mach are flight-condition axes.
+"""
+EXAMPLES_STACK = """examples:
+  aeset stack --aircraft f16-sl --system reduced --altitude-m 5000 --mach 0.4 \\
+      --axis alpha=-10:45:40 --axis beta=-20:20:40 --axis omega_v=-150:150:20 -o stack.h5
+"""
+EXAMPLES_LINE = """examples:
+  aeset line --preset f16-fig7 --json
+  aeset line --aircraft f16-sl --system reduced --altitude-m 5000 --mach 0.4 \\
+      --axis omega_v=0:150:101 --set alpha=10 --set beta=0 -o line.h5
+  aeset line --aircraft f16-sl --system reduced --altitude-m 5000 --mach 0.4 \\
+      --axis alpha=0:40:81 --set beta=0 --set omega_v=0
+"""
+
+# unit suffixes accepted on --set and --axis names: factor to SI
+SUFFIXES = {"deg": DEG, "rad": 1.0, "dps": DEG, "rps": 1.0, "fps": FT, "mps": 1.0, "ft": FT, "m": 1.0,
+            "kt": 1852.0 / 3600.0, "km": 1000.0}
+ANGLES = {"alpha", "beta", "gamma", "phi"}
+RATES = {"turn_rate", "omega_v"}
+NAMES = ANGLES | RATES | {"V", "radius", "n_z", "n_y", "altitude", "mach"}
+
+
+class CliError(AesetError):
+    pass
+
+
+def parse_name(raw: str) -> tuple[str, float]:
+    """'V_fps' -> ('V', ft); 'alpha' -> ('alpha', deg).  Unknown names pass through unchanged."""
+    if raw in NAMES:
+        name, factor = raw, None
+    elif "_" in raw and raw.rsplit("_", 1)[0] in NAMES and raw.rsplit("_", 1)[1] in SUFFIXES:
+        name, suf = raw.rsplit("_", 1)
+        factor = SUFFIXES[suf]
+    else:
+        return raw, 1.0
+    if factor is None:
+        factor = DEG if name in ANGLES or name in RATES else 1.0
+    return name, factor
+
+
+def parse_set(items: list[str]) -> dict[str, float]:
+    out = {}
+    for it in items or []:
+        if "=" not in it:
+            raise CliError(f"--set expects NAME=VALUE, got {it!r}")
+        raw, val = it.split("=", 1)
+        name, factor = parse_name(raw.strip())
+        try:
+            v = float(val)
+        except ValueError:
+            raise CliError(f"--set {raw}: {val!r} is not a number") from None
+        if not math.isfinite(v):
+            raise CliError(f"--set {raw}: value must be finite")
+        if name in out:
+            raise CliError(f"--set {name} given twice")
+        out[name] = v * factor
+    return out
+
+
+def parse_axis(text: str):
+    from .compute import AxisSpec
+
+    if "=" not in text:
+        raise CliError(f"--axis expects NAME=START:STOP:COUNT, got {text!r}")
+    raw, rng = text.split("=", 1)
+    name, factor = parse_name(raw.strip())
+    parts = rng.split(":")
+    if len(parts) != 3:
+        raise CliError(f"--axis {raw}: expected START:STOP:COUNT, got {rng!r}")
+    try:
+        start, stop = float(parts[0]) * factor, float(parts[1]) * factor
+        count = int(parts[2])
+    except ValueError:
+        raise CliError(f"--axis {raw}: START and STOP must be numbers and COUNT an integer, got {rng!r}") from None
+    return AxisSpec(name, start, stop, count)
+
+
+def _condition_args(p: argparse.ArgumentParser):
+    g = p.add_argument_group("flight condition")
+    alt = g.add_mutually_exclusive_group()
+    alt.add_argument("--altitude-m", type=float, help="altitude, m (default 5000)")
+    alt.add_argument("--altitude-ft", type=float, help="altitude, ft")
+    g.add_argument("--mach", type=float, help="Mach number (default 0.4; for the full system unless V is set)")
+    g.add_argument("--atmosphere", default="isa", choices=["isa", "stevens-lewis"])
+    p.add_argument("--aircraft", help="aircraft name (see `aeset aircraft`) or folder")
+    p.add_argument("--data", action="append", type=Path, default=[], help="extra folder of aircraft")
+    p.add_argument("--system", choices=["full", "reduced"], help="full 8th-order helical or reduced 5th-order roll")
+    p.add_argument("--xcg", type=float, help="centre of gravity, fraction of cbar (default: the aircraft's)")
+    p.add_argument("--no-rotor", action="store_true", help="set the engine rotor momentum to zero")
+    p.add_argument("--set", action="append", default=[], metavar="NAME=VALUE",
+                   help="maneuver parameter (degrees, deg/s, m/s, m unless suffixed: V_fps, radius_ft, turn_rate_rps)")
+
+
+def _altitude(args) -> float:
+    if args.altitude_ft is not None:
+        return args.altitude_ft * FT
+    return 5000.0 if args.altitude_m is None else args.altitude_m
+
+
+def _aircraft(args):
+    from .aircraft import load_aircraft
+
+    if not args.aircraft:
+        raise CliError("--aircraft is required (or --preset)")
+    ac = load_aircraft(args.aircraft, extra_dirs=args.data)
+    if args.xcg is not None:
+        ac = ac.with_x_cg(args.xcg)
+    if args.no_rotor:
+        ac = ac.with_rotor_momentum(0.0)
+    return ac
+
+
+def _complex_list(ev):
+    return [[float(z.real), float(z.imag)] for z in ev]
+
+
+def _nan_to_none(v):
+    if isinstance(v, float) and not math.isfinite(v):
+        return None
+    return v
+
+
+def cmd_trim(args) -> int:
+    from .atmosphere import FlightCondition
+    from .trim import trim
+
+    ac = _aircraft(args)
+    if not args.system:
+        raise CliError("--system is required (full or reduced)")
+    values = parse_set(args.set)
+    alt = _altitude(args)
+    if args.system == "full":
+        if "V" in values:
+            fc = FlightCondition.from_speed(alt, values["V"], args.atmosphere)
+        elif args.mach is not None:
+            fc = FlightCondition.from_mach(alt, args.mach, args.atmosphere)
+            values["V"] = fc.V
+        else:
+            raise CliError("the full system needs --set V=... or --mach")
+    else:
+        fc = FlightCondition.from_mach(alt, 0.4 if args.mach is None else args.mach, args.atmosphere)
+    r = trim(ac, fc, args.system, values)
+    out = {
+        "status": r.status,
+        "reason": r.reason,
+        "limit": r.limit,
+        "aircraft": ac.name,
+        "condition": fc.as_dict(),
+        "state": {k: _nan_to_none(v) for k, v in r.state.items()},
+        "controls": {k: _nan_to_none(v) for k, v in r.controls.items()},
+        "residual_norm": _nan_to_none(r.residual_norm),
+        "iterations": r.iterations,
+        "eigenvalues": _complex_list(r.eigenvalues) if r.attainable else [],
+        "stability_class": r.stability_class,
+    }
+    if args.json:
+        print(json.dumps(out))
+        return 0
+    print(f"{ac.label} at {fc.altitude:.0f} m, M {fc.mach:.3f}, V {fc.V:.2f} m/s ({args.atmosphere})")
+    print(f"status: {r.reason} after {r.iterations} iterations, residual {r.residual_norm:.2e}")
+    for k, v in list(r.state.items()) + list(r.controls.items()):
+        shown, unit = display_value(k, v)
+        print(f"  {k:>9} = {shown:12.6f}{unit}")
+    if r.attainable:
+        print(f"stability: {r.stability_class}")
+        for z in r.eigenvalues:
+            print(f"  {z.real:+.6f} {z.imag:+.6f}j")
+    return 0
+
+
+def _spec_from_args(args, n_axes: tuple[int, ...]):
+    from dataclasses import replace
+
+    from .compute import SectionSpec
+    from .constraints import PAPER_SETS
+    from .presets import get_preset
+    from .trim import TrimOptions
+
+    if args.preset:
+        spec = get_preset(args.preset).spec
+        if len(spec.axes) not in n_axes:
+            raise CliError(f"preset {args.preset} has {len(spec.axes)} axes; this command needs {n_axes}")
+        return spec
+    if not args.aircraft or not args.system:
+        raise CliError("give --preset NAME, or --aircraft, --system and --axis")
+    axes = tuple(parse_axis(a) for a in args.axis)
+    if len(axes) not in n_axes:
+        raise CliError(f"this command needs {' or '.join(map(str, n_axes))} --axis options, got {len(axes)}")
+    fixed = parse_set(args.set)
+    if args.constraints:
+        cons = tuple(c.strip() for c in args.constraints.split(","))
+    else:
+        cons = PAPER_SETS[args.system][0] if args.system == "reduced" else ("V", "turn_rate", "gamma", "beta")
+    alt = _altitude(args)
+    mach = 0.4 if args.mach is None else args.mach
+    for a in axes:
+        if a.name == "altitude":
+            pass
+    opts = TrimOptions()
+    if args.max_iterations:
+        opts = replace(opts, max_iterations=args.max_iterations)
+    return SectionSpec(aircraft=args.aircraft, system=args.system, constraints=cons, axes=axes,
+                       fixed=tuple(sorted(fixed.items())), altitude=alt, mach=mach, atmosphere=args.atmosphere,
+                       x_cg=args.xcg, h_x=0.0 if args.no_rotor else None, options=opts)
+
+
+class ProgressBar:
+    """A one-line progress bar on stderr (only when stderr is a terminal, or forced)."""
+
+    def __init__(self, label: str, enabled: bool):
+        self.label, self.enabled, self.t0, self.last = label, enabled, time.perf_counter(), -1.0
+
+    def __call__(self, fraction: float, message: str = ""):
+        if not self.enabled or (fraction - self.last < 0.01 and fraction < 1.0):
+            return
+        self.last = fraction
+        n = int(30 * fraction)
+        sys.stderr.write(f"\r{self.label} [{'#' * n}{'.' * (30 - n)}] {100 * fraction:5.1f}% "
+                         f"{time.perf_counter() - self.t0:6.1f}s {message:<16}")
+        if fraction >= 1.0:
+            sys.stderr.write("\n")
+        sys.stderr.flush()
+
+
+def _compute_cmd(args, n_axes, label):
+    from .cache import SectionCache
+
+    spec = _spec_from_args(args, n_axes)
+    bar = ProgressBar(label, enabled=not args.quiet and (sys.stderr.isatty() or args.progress))
+    if args.line:
+        from .lines import compute_line
+
+        sec = compute_line(spec, extra_dirs=args.data, progress=bar)
+    elif args.no_cache:
+        from .compute import compute
+
+        sec = compute(spec, extra_dirs=args.data, progress=bar)
+    else:
+        sec, hit = SectionCache(args.cache, extra_dirs=args.data).get_or_compute(spec, progress=bar)
+        if hit and not args.quiet:
+            sys.stderr.write(f"{label}: served from the cache\n")
+    if args.output:
+        sec.save(args.output)
+    return sec
+
+
+def _summary(sec) -> dict:
+    return {
+        "axes": [{"name": a.name, "units": a.units, "start": float(a.values[0]), "stop": float(a.values[-1]),
+                  "count": int(a.values.size)} for a in sec.axes],
+        "counts": sec.counts(),
+        "attrs": sec.attrs,
+        "alternates": sec.alternates,
+    }
+
+
+def _print_summary(sec, path=None):
+    c = sec.counts()
+    if path:
+        print(f"file: {path}")
+    print(f"title: {sec.attrs.get('title') or '(untitled)'}")
+    print(f"aircraft: {sec.attrs.get('aircraft_label')} [{sec.attrs.get('aircraft')}, fingerprint {sec.attrs.get('fingerprint')}]")
+    if sec.attrs.get("aircraft_caveat"):
+        print(f"  caveat: {sec.attrs['aircraft_caveat']}")
+    cond = sec.attrs.get("condition", {})
+    print(f"system: {sec.attrs.get('system')}  constraints: {', '.join(sec.attrs.get('constraints', []))}")
+    print(f"condition: altitude {cond.get('altitude')} m, Mach {cond.get('mach')}, {cond.get('atmosphere')}")
+    fixed = sec.attrs.get("fixed", {})
+    if fixed:
+        print("fixed: " + ", ".join(f"{k} = {display_value(k, v)[0]:g}{display_value(k, v)[1]}" for k, v in fixed.items()))
+    for a in sec.axes:
+        lo, unit = display_value(a.name, a.values[0])
+        hi, _ = display_value(a.name, a.values[-1])
+        print(f"axis {a.name}: {lo:g} .. {hi:g}{unit}, {a.values.size} points")
+    print(f"points: {c['points']}")
+    print("by status: " + ", ".join(f"{k} {v}" for k, v in c["by_status"].items() if v))
+    print("by class:  " + ", ".join(f"{k} {v}" for k, v in c["by_class"].items() if v))
+    if c["alternates"]:
+        print(f"other equilibria found at {c['alternates']} grid points (stored as alternates)")
+    print(f"engine {sec.attrs.get('engine_version')}, created {sec.attrs.get('created')}, "
+          f"{sec.attrs.get('compute_seconds')} s")
+
+
+def cmd_compute(args) -> int:
+    args.line = False
+    sec = _compute_cmd(args, (2,), "section")
+    _print_summary(sec, args.output)
+    return 0
+
+
+def cmd_stack(args) -> int:
+    args.line = False
+    sec = _compute_cmd(args, (3,), "stack")
+    _print_summary(sec, args.output)
+    return 0
+
+
+def cmd_line(args) -> int:
+    args.line = True
+    sec = _compute_cmd(args, (1,), "line")
+    if args.json:
+        out = {
+            "parameter": sec.axes[0].name, "units": sec.axes[0].units,
+            "values": sec.axes[0].values.tolist(),
+            "status": [str(s) for s in np.array(__import__("aeset.engine.trim", fromlist=["STATUS_NAMES"]).STATUS_NAMES)[sec["status"]]],
+            "controls": {c: [_nan_to_none(float(v)) for v in sec["u"][:, j]] for j, c in enumerate(sec.controls)},
+            "state": {s: [_nan_to_none(float(v)) for v in sec["x"][:, j]] for j, s in enumerate(sec.states)},
+            "eigenvalues": [(_complex_list(ev) if np.all(np.isfinite(ev)) else None) for ev in sec["eigenvalues"]],
+            "stability_class": [int(c) for c in sec["stability"]],
+            "events": sec.events,
+            "attrs": sec.attrs,
+        }
+        print(json.dumps(out))
+        return 0
+    _print_summary(sec, args.output)
+    for e in sec.events:
+        extra = f" ({e['variable']} {e['side']})" if e.get("variable") else ""
+        print(f"event: {e['label']}{extra}")
+    return 0
+
+
+def cmd_info(args) -> int:
+    from .section import Section
+
+    sec = Section.load(args.file)
+    if args.json:
+        print(json.dumps(_summary(sec) | {"events": sec.events}))
+    else:
+        _print_summary(sec, args.file)
+        for e in sec.events:
+            print(f"event: {e['label']}")
+    return 0
+
+
+def cmd_presets(args) -> int:
+    from .presets import PRESETS
+
+    for p in PRESETS.values():
+        print(f"{p.name:<11} {p.kind:<8} {p.description}")
+    return 0
+
+
+def cmd_aircraft(args) -> int:
+    from .aircraft import available_aircraft, load_aircraft
+
+    for name in available_aircraft(args.data):
+        ac = load_aircraft(name, extra_dirs=args.data)
+        print(f"{name:<10} {ac.label}  [{ac.caveat}]")
+    return 0
+
+
+def build_parser() -> argparse.ArgumentParser:
+    ap = argparse.ArgumentParser(prog="aeset", description="Attainable equilibrium sets of aircraft.")
+    sub = ap.add_subparsers(dest="command", required=True)
+    fmt = argparse.RawDescriptionHelpFormatter
+
+    p = sub.add_parser("trim", help="one constrained trim", epilog=EXAMPLES_TRIM, formatter_class=fmt)
+    _condition_args(p)
+    p.add_argument("--json", action="store_true", help="print one JSON object (SI, radians)")
+    p.set_defaults(func=cmd_trim)
+
+    for name, fn, ex, help_ in (("compute", cmd_compute, EXAMPLES_COMPUTE, "a 2-D section"),
+                                ("stack", cmd_stack, EXAMPLES_STACK, "a 3-D stack of sections"),
+                                ("line", cmd_line, EXAMPLES_LINE, "a line with located events")):
+        p = sub.add_parser(name, help=help_, epilog=ex, formatter_class=fmt)
+        _condition_args(p)
+        p.add_argument("--preset", help="a paper preset (see `aeset presets`)")
+        p.add_argument("--constraints", help="constraint set, comma separated (default: the paper's first)")
+        p.add_argument("--axis", action="append", default=[], metavar="NAME=START:STOP:COUNT")
+        p.add_argument("-o", "--output", type=Path, help="write the result to this HDF5 file")
+        p.add_argument("--cache", type=Path, help="cache folder (default $AESET_CACHE or ~/.cache/aeset)")
+        p.add_argument("--no-cache", action="store_true")
+        p.add_argument("--max-iterations", type=int)
+        p.add_argument("--quiet", action="store_true")
+        p.add_argument("--progress", action="store_true", help="show the progress bar even when not a terminal")
+        if name == "line":
+            p.add_argument("--json", action="store_true", help="print one JSON object (SI, radians)")
+        p.set_defaults(func=fn)
+
+    p = sub.add_parser("info", help="describe a section file")
+    p.add_argument("file", type=Path)
+    p.add_argument("--json", action="store_true")
+    p.set_defaults(func=cmd_info)
+    p = sub.add_parser("presets", help="list the paper's presets")
+    p.set_defaults(func=cmd_presets)
+    p = sub.add_parser("aircraft", help="list the aircraft")
+    p.add_argument("--data", action="append", type=Path, default=[])
+    p.set_defaults(func=cmd_aircraft)
+    return ap
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = build_parser()
+    args = ap.parse_args(argv)
+    try:
+        return args.func(args)
+    except AesetError as e:
+        print(f"aeset: error: {e}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        print("aeset: interrupted", file=sys.stderr)
+        return 130
+    except OSError as e:
+        print(f"aeset: error: {e}", file=sys.stderr)
+        return 2
+
+
+if __name__ == "__main__":
+    sys.exit(main())
