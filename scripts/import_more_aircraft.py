@@ -216,6 +216,9 @@ F14_CORRECTIONS = [
     ("CyDR", 10.0, -20.0, 0.0043, 0.0042, "left/right slip; even in beta (IF)"),
     ("CyDR", 10.0, 5.0, 0.005, 0.00495, "left/right slip; even in beta (IF)"),
     ("CyDR", 30.0, -5.0, 0.00289, 0.0029, "left/right slip; even in beta (IF)"),
+    # not in F14_NOTES.md, found by the symmetry test: lift at alpha 50, beta +10
+    ("ClBAS", 50.0, 10.0, 1.521319, 1.521349, "digit slip; even in beta (IF has 1.521349)"),
+    ("ClBAS", -50.0, 10.0, -1.521319, -1.521349, "mirror row of alpha 50, same slip"),
 ]
 
 
@@ -262,7 +265,7 @@ def f14(shared: Path) -> None:
         "label": "F-14 SUBSTITUTE (AFWAL-TR-80-3141 tables via a public flight-simulation transcription)",
         "caveat": ("SUBSTITUTE for the paper's F-14: NOT the Jahnke & Culick model (not found). Clean aircraft, "
                    "wings at minimum sweep, low speed (no Mach effects), AFWAL-TR-80-3141 Part III tables as "
-                   "transcribed in R. Harrison's FlightGear/JSBSim F-14 (17 cells corrected from a second "
+                   "transcribed in R. Harrison's FlightGear/JSBSim F-14 (19 cells corrected from a second "
                    "transcription); alpha -5..55 deg (below 0 the transcriber's mirror), beta -20..20 deg; "
                    "NASA TM-81833 mass and inertia; thrust is a simple density-lapse model, no engine deck"),
         "model": "f14_afwal",
