@@ -81,7 +81,7 @@ def _build() -> dict[str, Preset]:
     p.append(Preset("f16-fig7", "Fig. 7", "F-16: line alpha = 10 deg, beta = 0, Omega_V 0..360 deg/s",
                     _red("f16", [_ax("omega_v", 0.0, 360.0, NL)], {"alpha": 10.0, "beta": 0.0},
                          "F-16, Fig. 7: alpha = 10 deg, beta = 0, Omega_V 0..360 deg/s", 0.35)))
-    p += _four("f14", "8", (-10.0, 55.0), (-20.0, 20.0), (-120.0, 120.0), 10.0, 20.0, "F-14 (substitute data)", None)
+    p += _four("f14", "8", (-5.0, 55.0), (-20.0, 20.0), (-120.0, 120.0), 10.0, 20.0, "F-14 (substitute data)", None)
     p.append(Preset("f14-fig9", "Fig. 9", "F-14: line beta = 0, Omega_V = 0, alpha 0..40 deg",
                     _red("f14", [_ax("alpha", 0.0, 40.0, NL)], {"beta": 0.0, "omega_v": 0.0},
                          "F-14 (substitute data), Fig. 9: beta = 0, Omega_V = 0, alpha 0..40 deg", None)))

@@ -1,0 +1,32 @@
+"""Compute every paper preset and write it to data/sections/<preset>.h5 (the explorer's
+bundled data).  Run from the repository root:  python scripts/make_bundled_sections.py [NAMES]
+"""
+from __future__ import annotations
+
+import sys
+import time
+from pathlib import Path
+
+from aeset.engine.compute import compute
+from aeset.engine.lines import compute_line
+from aeset.engine.presets import PRESETS
+
+OUT = Path(__file__).resolve().parents[1] / "data" / "sections"
+
+
+def bundle(name: str) -> Path:
+    p = PRESETS[name]
+    sec = compute_line(p.spec) if p.kind == "line" else compute(p.spec)
+    sec.attrs["preset"] = name
+    return sec.save(OUT / f"{name}.h5")
+
+
+def main(names: list[str]) -> None:
+    for name in names or list(PRESETS):
+        t = time.perf_counter()
+        path = bundle(name)
+        print(f"{name}: {path.stat().st_size / 1e6:.2f} MB in {time.perf_counter() - t:.1f} s", flush=True)
+
+
+if __name__ == "__main__":
+    main(sys.argv[1:])
