@@ -1,0 +1,261 @@
+"""Figures: pure functions from engine results to plotly figures and panel text.
+
+Nothing here touches a server; the tests build every figure from a computed Section.
+Display units: degrees and deg/s (``aeset.engine.units.display_value``); eigenvalues in 1/s.
+"""
+from __future__ import annotations
+
+import html
+
+import numpy as np
+import plotly.graph_objects as go
+from plotly.subplots import make_subplots
+
+from aeset.engine.section import Section
+from aeset.engine.stability import CLASS_KEYS, CLASS_NAMES, mode_table
+from aeset.engine.units import display_value
+
+from .scene import CLASS_COLORS, CLASS_SHAPES, LIMIT_COLORS, UNATTAINABLE_COLOR, axis_title, status_text
+
+# plotly marker symbols for the paper's Fig. 2 shapes
+PLOTLY_SYMBOLS = {"disc": "circle", "cross": "x-thin-open", "ring": "circle-open", "asterisk": "asterisk-open",
+                  "diamond": "diamond", "triangle": "triangle-up", "square": "square"}
+EVENT_STYLE = {"hopf": ("#d62728", "star"), "real_crossing": ("#1f77b4", "square"),
+               "saturation": ("#ff7f0e", "x"), "state_limit": ("#7f7f7f", "x")}
+_LAYOUT = dict(template="plotly_white", margin=dict(l=50, r=10, t=40, b=40), font=dict(size=11))
+
+
+def _rgb(c) -> str:
+    return f"rgb({c[0]},{c[1]},{c[2]})"
+
+
+def _disp(name: str, values) -> np.ndarray:
+    factor = display_value(name, 1.0)[0]
+    return np.asarray(values, dtype=float) * factor
+
+
+# -- a point -----------------------------------------------------------------------------
+
+def spectrum_figure(eigenvalues, *, title: str = "Eigenvalues") -> go.Figure:
+    """Eigenvalues in the complex plane with the unstable half-plane shaded.
+
+    Trace 0 holds exactly ``eigenvalues`` (x real, y imaginary, 1/s), in their order; the
+    hover text gives each mode's natural frequency and damping ratio."""
+    ev = np.asarray(eigenvalues, dtype=complex).ravel()
+    ev = ev[np.isfinite(ev)]
+    hover = []
+    for lam in ev:
+        wn = abs(lam)
+        zeta = -lam.real / wn if wn > 0 else float("nan")
+        hover.append(f"{lam.real:.4g} {'+' if lam.imag >= 0 else '-'} {abs(lam.imag):.4g}j<br>"
+                     f"wn = {wn:.4g} rad/s, zeta = {zeta:.3g}")
+    unstable = ev.real > 1e-9
+    fig = go.Figure()
+    fig.add_trace(go.Scatter(x=ev.real, y=ev.imag, mode="markers", name="eigenvalues", hovertext=hover,
+                             hoverinfo="text",
+                             marker=dict(symbol="x", size=11, line=dict(width=2),
+                                         color=np.where(unstable, "#d62728", "#1f77b4").tolist())))
+    span = max(1.0, float(np.max(np.abs(ev))) * 1.15) if ev.size else 1.0
+    xr = max(1.0, float(np.max(np.abs(ev.real))) * 1.2) if ev.size else 1.0
+    fig.add_shape(type="rect", x0=0, x1=xr, y0=-span, y1=span, fillcolor="rgba(214,39,40,0.10)",
+                  line=dict(width=0), layer="below")
+    fig.add_vline(x=0, line=dict(color="#888", width=1))
+    fig.add_annotation(x=xr, y=span, text="unstable", showarrow=False, xanchor="right", yanchor="top",
+                       font=dict(color="#d62728"))
+    fig.update_layout(title=dict(text=title, x=0.02), xaxis_title="Re (1/s)", yaxis_title="Im (rad/s)",
+                      showlegend=False, **_LAYOUT)
+    fig.update_xaxes(range=[-xr, xr], zeroline=False)
+    fig.update_yaxes(range=[-span, span], zeroline=False)
+    return fig
+
+
+def _fmt_row(name: str, value: float) -> str:
+    v, unit = display_value(name, float(value))
+    return f"<tr><td>{html.escape(name)}</td><td style='text-align:right'>{v:.4g}</td><td>{unit.strip()}</td></tr>"
+
+
+def point_html(section: Section, index: tuple[int, ...]) -> str:
+    """HTML tables of one grid point: coordinates, status, state and trim controls (degrees,
+    deg/s), and each mode's frequency and damping."""
+    idx = tuple(int(i) for i in index)
+    css = ("<style>.ae td,.ae th{padding:1px 6px;font-size:12px} .ae{border-collapse:collapse;margin:2px 0}"
+           ".ae th{text-align:left;border-bottom:1px solid #ccc}</style>")
+    coord = ", ".join(f"{a.name} = {display_value(a.name, a.values[i])[0]:.4g}{display_value(a.name, 1)[1]}"
+                      for a, i in zip(section.axes, idx))
+    parts = [css, f"<div style='font-size:12px'><b>{html.escape(coord)}</b><br>"
+                  f"{html.escape(status_text(section, idx))}</div>"]
+    if int(section["status"][idx]) == 0:
+        rows = "".join(_fmt_row(n, v) for n, v in zip(section.states, section["x"][idx]))
+        rows += "".join(_fmt_row(n, v) for n, v in zip(section.controls, section["u"][idx]))
+        parts.append(f"<table class='ae'><tr><th>trim</th><th>value</th><th></th></tr>{rows}</table>")
+        mrows = ""
+        for m in mode_table(section["eigenvalues"][idx]):
+            lam = m["eigenvalue"]
+            txt = f"{lam.real:.4g}" + (f" &plusmn; {abs(lam.imag):.4g}j" if m["kind"] == "oscillatory" else "")
+            style = " style='color:#d62728'" if m["unstable"] else ""
+            mrows += (f"<tr{style}><td>{txt}</td><td>{m['natural_frequency']:.4g}</td>"
+                      f"<td>{m['damping_ratio']:.3g}</td></tr>")
+        parts.append("<table class='ae'><tr><th>eigenvalue (1/s)</th><th>&omega;n (rad/s)</th>"
+                     f"<th>&zeta;</th></tr>{mrows}</table>")
+    alts = [a for a in section.alternates if tuple(a["index"]) == idx]
+    if alts:
+        parts.append(f"<div style='font-size:12px'>{len(alts)} other equilibri{'um' if len(alts) == 1 else 'a'} "
+                     f"found here: {', '.join(CLASS_NAMES[a['stability']] if a['stability'] >= 0 else '?' for a in alts)}</div>")
+    return "".join(parts)
+
+
+# -- a section ---------------------------------------------------------------------------
+
+def stability_map_figure(section: Section, layer: int = 0) -> go.Figure:
+    """The section as a 2-D plotly map: one trace per stability class present (legendgroup
+    'class', the paper's Fig. 2 symbols), then one for unattainable points if any."""
+    ax0, ax1 = section.axes[0], section.axes[1]
+    cls = section["stability"]
+    st = section["status"]
+    if cls.ndim == 3:
+        cls, st = cls[:, :, layer], st[:, :, layer]
+    X = _disp(ax0.name, ax0.values)
+    Y = _disp(ax1.name, ax1.values)
+    fig = go.Figure()
+    for code, key in enumerate(CLASS_KEYS):
+        i, j = np.nonzero(cls == code)
+        if i.size == 0:
+            continue
+        fig.add_trace(go.Scatter(x=X[i], y=Y[j], mode="markers", name=CLASS_NAMES[code], legendgroup="class",
+                                 hovertemplate=f"{CLASS_NAMES[code]}<br>{ax0.name} %{{x:.4g}}<br>{ax1.name} %{{y:.4g}}<extra></extra>",
+                                 marker=dict(symbol=PLOTLY_SYMBOLS[CLASS_SHAPES[key]], size=7,
+                                             color=_rgb(CLASS_COLORS[key]), line=dict(width=1.5, color=_rgb(CLASS_COLORS[key])))))
+    i, j = np.nonzero(st != 0)
+    if i.size:
+        fig.add_trace(go.Scatter(x=X[i], y=Y[j], mode="markers", name="unattainable", legendgroup="unattainable",
+                                 hovertemplate=f"unattainable<br>{ax0.name} %{{x:.4g}}<br>{ax1.name} %{{y:.4g}}<extra></extra>",
+                                 marker=dict(symbol="circle", size=3, color=_rgb(UNATTAINABLE_COLOR))))
+    title = section.attrs.get("title") or " x ".join(a.name for a in section.axes[:2])
+    if len(section.axes) == 3:
+        a2 = section.axes[2]
+        v, u = display_value(a2.name, a2.values[layer])
+        title += f" [{a2.name} = {v:.4g}{u}]"
+    fig.update_layout(title=dict(text=title, x=0.02, font=dict(size=12)), xaxis_title=axis_title(ax0.name),
+                      yaxis_title=axis_title(ax1.name), legend=dict(orientation="h", y=-0.18), **_LAYOUT)
+    return fig
+
+
+def legend_html(present: dict[str, int] | None = None, *, boundary: bool = False) -> str:
+    """The marker legend as inline SVG (class -> shape and colour), with counts if given."""
+    def svg(shape, color):
+        c = _rgb(color)
+        body = {
+            "disc": f"<circle cx='8' cy='8' r='6' fill='{c}'/>",
+            "ring": f"<circle cx='8' cy='8' r='5' fill='none' stroke='{c}' stroke-width='2.4'/>",
+            "cross": f"<path d='M3 3L13 13M13 3L3 13' stroke='{c}' stroke-width='2.6'/>",
+            "asterisk": f"<path d='M8 2V14M2.8 5L13.2 11M13.2 5L2.8 11' stroke='{c}' stroke-width='2.2'/>",
+            "diamond": f"<path d='M8 2L14 8L8 14L2 8Z' fill='{c}'/>",
+            "triangle": f"<path d='M8 2L14 13H2Z' fill='{c}'/>",
+            "square": f"<rect x='3' y='3' width='10' height='10' fill='{c}'/>",
+        }[shape]
+        return f"<svg width='16' height='16' style='vertical-align:middle'>{body}</svg>"
+
+    rows = []
+    for code, key in enumerate(CLASS_KEYS):
+        n = "" if present is None else f" ({present.get(key, 0)})"
+        rows.append(f"<span style='display:inline-block;min-width:48%;font-size:12px'>"
+                    f"{svg(CLASS_SHAPES[key], CLASS_COLORS[key])} {CLASS_NAMES[code]}{n}</span>")
+    n = "" if present is None else f" ({present.get('unattainable', 0)})"
+    rows.append(f"<span style='display:inline-block;min-width:48%;font-size:12px'>"
+                f"<svg width='16' height='16' style='vertical-align:middle'><circle cx='8' cy='8' r='2.5' "
+                f"fill='{_rgb(UNATTAINABLE_COLOR)}'/></svg> unattainable{n}</span>")
+    if boundary:
+        rows.append("<div style='font-size:12px;margin-top:2px'>boundary, limited by: " + " ".join(
+            f"<span style='color:{_rgb(c)}'>&#9632; {k}</span>" for k, c in LIMIT_COLORS.items()) + "</div>")
+    return "<div>" + "".join(rows) + "</div>"
+
+
+def class_counts(section: Section, layer: int | None = None) -> dict[str, int]:
+    cls, st = section["stability"], section["status"]
+    if layer is not None and cls.ndim == 3:
+        cls, st = cls[:, :, layer], st[:, :, layer]
+    out = {key: int(np.sum(cls == code)) for code, key in enumerate(CLASS_KEYS)}
+    out["unattainable"] = int(np.sum(st != 0))
+    return out
+
+
+# -- a line ------------------------------------------------------------------------------
+
+def _events_on(fig, events, name, row=None, col=None):
+    for e in events:
+        color, _ = EVENT_STYLE.get(e["type"], ("#000", "x"))
+        kw = dict(row=row, col=col) if row is not None else {}
+        fig.add_vline(x=float(_disp(name, [e["value"]])[0]), line=dict(color=color, width=1, dash="dot"), **kw)
+
+
+def line_controls_figure(line: Section) -> go.Figure:
+    """Trim controls against the line's parameter, one panel per control, events as dotted
+    vertical lines (Hopf red, real crossing blue, saturation orange)."""
+    ax = line.axes[0]
+    s = _disp(ax.name, ax.values)
+    m = len(line.controls)
+    fig = make_subplots(rows=m, cols=1, shared_xaxes=True, vertical_spacing=0.04)
+    for c, name in enumerate(line.controls):
+        fig.add_trace(go.Scatter(x=s, y=_disp(name, line["u"][:, c]), mode="lines+markers", name=name,
+                                 marker=dict(size=3), line=dict(width=1.5)), row=c + 1, col=1)
+        fig.update_yaxes(title_text=axis_title(name), row=c + 1, col=1)
+        _events_on(fig, line.events, ax.name, row=c + 1, col=1)
+    for e in line.events:
+        color, symbol = EVENT_STYLE.get(e["type"], ("#000", "x"))
+        fig.add_trace(go.Scatter(x=[float(_disp(ax.name, [e["value"]])[0])], y=[None], name=e["label"], mode="markers",
+                                 marker=dict(color=color, symbol=symbol), showlegend=False), row=1, col=1)
+    fig.update_xaxes(title_text=axis_title(ax.name), row=m, col=1)
+    fig.update_layout(title=dict(text="Trim controls along the line", x=0.02), showlegend=False,
+                      height=120 + 120 * m, **_LAYOUT)
+    return fig
+
+
+def eigen_locus_figure(line: Section) -> go.Figure:
+    """Eigenvalues of every attainable line point (coloured by the parameter), the unstable
+    half-plane shaded, and the eigenvalues at the line points next to each event marked."""
+    ax = line.axes[0]
+    s = _disp(ax.name, ax.values)
+    ev = line["eigenvalues"]
+    att = line["status"] == 0
+    n = ev.shape[1]
+    xs = ev[att].real.ravel()
+    ys = ev[att].imag.ravel()
+    ps = np.repeat(s[att], n)
+    fig = go.Figure()
+    fig.add_trace(go.Scatter(x=xs, y=ys, mode="markers", name="locus",
+                             marker=dict(size=4, color=ps, colorscale="Viridis", showscale=True,
+                                         colorbar=dict(title=dict(text=axis_title(ax.name), side="right"), thickness=10)),
+                             hovertemplate=f"%{{x:.4g}} + %{{y:.4g}}j<br>{ax.name} %{{marker.color:.4g}}<extra></extra>"))
+    for e in line.events:
+        color, symbol = EVENT_STYLE.get(e["type"], ("#000", "x"))
+        i0, i1 = e.get("between", [0, 0])
+        k = i0 if att[i0] else i1
+        if not att[k] or e["type"] not in ("hopf", "real_crossing"):
+            continue
+        w = ev[k]
+        # the eigenvalue nearest the imaginary axis is the one crossing it
+        pick = w[np.argsort(np.abs(w.real))[:2 if e["type"] == "hopf" else 1]]
+        fig.add_trace(go.Scatter(x=pick.real, y=pick.imag, mode="markers", name=e["label"],
+                                 marker=dict(size=12, color=color, symbol=symbol, line=dict(width=1, color="#000"))))
+    if xs.size:
+        xr = max(1.0, float(np.max(np.abs(xs[np.isfinite(xs)]))) * 1.1)
+        yr = max(1.0, float(np.max(np.abs(ys[np.isfinite(ys)]))) * 1.1)
+        fig.add_shape(type="rect", x0=0, x1=xr, y0=-yr, y1=yr, fillcolor="rgba(214,39,40,0.10)",
+                      line=dict(width=0), layer="below")
+    fig.add_vline(x=0, line=dict(color="#888", width=1))
+    fig.update_layout(title=dict(text="Eigenvalue locus along the line", x=0.02), xaxis_title="Re (1/s)",
+                      yaxis_title="Im (rad/s)", legend=dict(orientation="h", y=-0.2), **_LAYOUT)
+    return fig
+
+
+def events_html(line: Section) -> str:
+    if not line.events:
+        return "<div style='font-size:12px'>no Hopf, real-crossing or saturation point on this line</div>"
+    rows = "".join(f"<li style='color:{EVENT_STYLE.get(e['type'], ('#000',))[0]}'>{html.escape(e['label'])}"
+                   + (f" ({html.escape(str(e.get('variable')))} {e.get('side')})" if e.get("variable") else "")
+                   + "</li>" for e in line.events)
+    return f"<ul style='font-size:12px;margin:0;padding-left:18px'>{rows}</ul>"
+
+
+__all__ = ["spectrum_figure", "point_html", "stability_map_figure", "legend_html", "class_counts",
+           "line_controls_figure", "eigen_locus_figure", "events_html", "PLOTLY_SYMBOLS"]

@@ -1,0 +1,312 @@
+"""Scene geometry of a section: pure functions from a Section to marker arrays.
+
+No viser here: ``serve``/``session`` hand these arrays to ``client.scene``.  The tests check
+them without a server.
+
+Layout.  The section plane is the scene's z = const plane; axis 0 of the section runs along
+scene x, axis 1 along scene y, each mapped onto [0, EXTENT] whatever its units, so a
+40 x 40 alpha x beta grid and a 40 x 40 Mach x altitude grid look alike.  A stack (3 axes)
+puts slice k at z = k * layer_gap.  Markers are flat meshes in their plane, one mesh per
+stability class (the paper's Fig. 2 shapes), sized from the grid spacing.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from aeset.engine.section import Section
+from aeset.engine.stability import CLASS_KEYS, CLASS_NAMES
+from aeset.engine.trim import STATUS_NAMES
+from aeset.engine.units import display_value
+
+EXTENT = 10.0  # scene units spanned by each in-plane axis
+STACK_HEIGHT = 6.0  # scene units spanned by a stack's layers (at most MAX_LAYER_GAP apart)
+MAX_LAYER_GAP = 2.0
+
+# Fig. 2 of the paper: marker shape per class.  Colours: ColorBrewer Dark2 (print- and
+# colour-blind-safe), grey for "other".
+CLASS_SHAPES = {
+    "stable": "disc", "saddle": "cross", "unstable_focus": "ring", "unstable_node": "asterisk",
+    "saddle_focus": "diamond", "saddle_node": "triangle", "other": "square",
+}
+CLASS_COLORS = {
+    "stable": (27, 158, 119), "saddle": (217, 95, 2), "unstable_focus": (117, 112, 179),
+    "unstable_node": (231, 41, 138), "saddle_focus": (166, 118, 29), "saddle_node": (230, 171, 2),
+    "other": (90, 90, 90),
+}
+UNATTAINABLE_COLOR = (200, 200, 200)
+# boundary colour by the variable that stopped the trim (paper: "rudder saturated", ...)
+LIMIT_COLORS = {
+    "elevator": (31, 119, 180), "aileron": (44, 160, 44), "rudder": (214, 39, 40),
+    "throttle": (148, 103, 189), "state": (127, 127, 127),
+}
+
+
+@dataclass(frozen=True)
+class Layout:
+    """Where grid point (i, j[, k]) sits in the scene.  ``shape`` is the section's grid shape."""
+
+    shape: tuple[int, ...]
+    extent: float = EXTENT
+
+    @property
+    def spacing(self) -> tuple[float, float]:
+        n0, n1 = self.shape[0], self.shape[1]
+        return self.extent / max(n0 - 1, 1), self.extent / max(n1 - 1, 1)
+
+    @property
+    def layers(self) -> int:
+        return self.shape[2] if len(self.shape) > 2 else 1
+
+    @property
+    def layer_gap(self) -> float:
+        if self.layers < 2:
+            return 0.0
+        return min(MAX_LAYER_GAP, STACK_HEIGHT / (self.layers - 1))
+
+    @property
+    def marker_radius(self) -> float:
+        """Half of 80 % of the smaller spacing: neighbouring markers never touch."""
+        return 0.4 * min(self.spacing)
+
+    def z(self, layer: int = 0) -> float:
+        return layer * self.layer_gap
+
+    def positions(self, i: np.ndarray, j: np.ndarray, layer: int = 0) -> np.ndarray:
+        """(N, 3) scene positions of grid points (i, j) of one layer."""
+        dx, dy = self.spacing
+        i = np.asarray(i, dtype=float)
+        j = np.asarray(j, dtype=float)
+        return np.stack([i * dx, j * dy, np.full(i.shape, self.z(layer))], axis=-1)
+
+    def ray_to_index(self, origin, direction, layer: int = 0) -> tuple[int, ...] | None:
+        """The grid point under a click ray on the plane of ``layer``, or None.
+
+        The ray is intersected with the plane z = z(layer) and the hit rounded to the nearest
+        grid node; a hit more than half a spacing outside the grid, a ray parallel to the
+        plane or pointing away from it gives None.
+        """
+        o = np.asarray(origin, dtype=float)
+        d = np.asarray(direction, dtype=float)
+        if o.shape != (3,) or d.shape != (3,) or not (np.all(np.isfinite(o)) and np.all(np.isfinite(d))):
+            return None
+        if abs(d[2]) < 1e-12:
+            return None
+        t = (self.z(layer) - o[2]) / d[2]
+        if t < 0:
+            return None
+        hit = o + t * d
+        dx, dy = self.spacing
+        fi, fj = hit[0] / dx, hit[1] / dy
+        i, j = int(round(fi)), int(round(fj))
+        if not (0 <= i < self.shape[0] and 0 <= j < self.shape[1]):
+            return None
+        return (i, j) if len(self.shape) == 2 else (i, j, int(layer))
+
+
+def layout_for(section: Section) -> Layout:
+    if len(section.shape) not in (2, 3):
+        raise ValueError(f"a scene shows a section (2 axes) or a stack (3), got {len(section.shape)} axes")
+    return Layout(tuple(section.shape))
+
+
+def _layer_view(section: Section, name: str, layer: int | None):
+    arr = section[name]
+    if arr.ndim >= 3 and len(section.shape) == 3:
+        return arr[:, :, layer or 0]
+    return arr
+
+
+@dataclass
+class MarkerSet:
+    """One stability class on one layer: ``positions (N, 3)``, grid ``indices (N, ndim)``."""
+
+    key: str
+    name: str
+    shape: str
+    color: tuple[int, int, int]
+    positions: np.ndarray
+    indices: np.ndarray
+
+
+def class_markers(section: Section, layout: Layout, layer: int = 0) -> list[MarkerSet]:
+    """One MarkerSet per stability class present on the layer (classes in CLASS_KEYS order)."""
+    cls = _layer_view(section, "stability", layer)
+    out = []
+    for code, key in enumerate(CLASS_KEYS):
+        i, j = np.nonzero(cls == code)
+        if i.size == 0:
+            continue
+        idx = np.stack([i, j], axis=1) if len(section.shape) == 2 else np.stack([i, j, np.full_like(i, layer)], axis=1)
+        out.append(MarkerSet(key, CLASS_NAMES[code], CLASS_SHAPES[key], CLASS_COLORS[key],
+                             layout.positions(i, j, layer), idx))
+    return out
+
+
+def unattainable_points(section: Section, layout: Layout, layer: int = 0) -> np.ndarray:
+    """(N, 3) positions of unattainable grid points (drawn faint)."""
+    st = _layer_view(section, "status", layer)
+    i, j = np.nonzero(st != 0)
+    return layout.positions(i, j, layer)
+
+
+def limit_group(name: str) -> str:
+    """The LIMIT_COLORS key of a limiting variable's name."""
+    return name if name in LIMIT_COLORS else "state"
+
+
+def boundary_points(section: Section, layout: Layout, layer: int = 0):
+    """Unattainable points next to an attainable one (4-neighbours in the layer), with the
+    variable that stopped the trim.  Returns (positions (N, 3), colors (N, 3) uint8,
+    groups list of LIMIT_COLORS keys).  Points without a limiting variable (not converged)
+    are left out: they carry no reading of the boundary."""
+    st = _layer_view(section, "status", layer)
+    lim = _layer_view(section, "limit", layer).astype(int)
+    att = st == 0
+    near = np.zeros_like(att)
+    near[1:, :] |= att[:-1, :]
+    near[:-1, :] |= att[1:, :]
+    near[:, 1:] |= att[:, :-1]
+    near[:, :-1] |= att[:, 1:]
+    sel = (~att) & near & (lim >= 0)
+    i, j = np.nonzero(sel)
+    names = list(section.states + section.controls)
+    groups = [limit_group(names[k]) for k in lim[i, j]]
+    colors = np.array([LIMIT_COLORS[g] for g in groups], dtype=np.uint8).reshape(-1, 3)
+    return layout.positions(i, j, layer), colors, groups
+
+
+# -- marker meshes (unit radius, in the xy plane, facing +z) ------------------------------
+
+def _polygon(n: int, r: float = 1.0, phase: float = 0.0):
+    ang = phase + 2 * np.pi * np.arange(n) / n
+    v = np.concatenate([[[0.0, 0.0, 0.0]], np.stack([r * np.cos(ang), r * np.sin(ang), np.zeros(n)], 1)])
+    f = np.array([[0, 1 + k, 1 + (k + 1) % n] for k in range(n)])
+    return v, f
+
+
+def _bars(angles_deg, half_len=1.0, half_width=0.17):
+    verts, faces = [], []
+    for a in angles_deg:
+        c, s = math.cos(math.radians(a)), math.sin(math.radians(a))
+        ex, ey = np.array([c, s]), np.array([-s, c])
+        corners = [half_len * ex + half_width * ey, -half_len * ex + half_width * ey,
+                   -half_len * ex - half_width * ey, half_len * ex - half_width * ey]
+        b = len(verts)
+        verts += [[p[0], p[1], 0.0] for p in corners]
+        faces += [[b, b + 1, b + 2], [b, b + 2, b + 3]]
+    return np.array(verts), np.array(faces)
+
+
+def _ring(n: int = 32, inner: float = 0.62):
+    ang = 2 * np.pi * np.arange(n) / n
+    outer = np.stack([np.cos(ang), np.sin(ang), np.zeros(n)], 1)
+    v = np.concatenate([outer, inner * outer])
+    f = []
+    for k in range(n):
+        a, b = k, (k + 1) % n
+        f += [[a, b, n + b], [a, n + b, n + a]]
+    return v, np.array(f)
+
+
+def marker_mesh(shape: str) -> tuple[np.ndarray, np.ndarray]:
+    """(vertices (V, 3) float32, faces (F, 3) uint32) of a unit marker of the given shape."""
+    if shape == "disc":
+        v, f = _polygon(32)
+    elif shape == "ring":
+        v, f = _ring()
+    elif shape == "cross":  # x
+        v, f = _bars([45, -45])
+    elif shape == "asterisk":  # *: six arms
+        v, f = _bars([90, 30, -30], half_width=0.14)
+    elif shape == "diamond":
+        v, f = _polygon(4, 1.0, 0.0)
+    elif shape == "triangle":
+        v, f = _polygon(3, 1.0, np.pi / 2)
+    elif shape == "square":
+        v, f = _polygon(4, 0.85 * math.sqrt(2), np.pi / 4)
+    else:
+        raise ValueError(f"unknown marker shape {shape!r}")
+    return np.asarray(v, dtype=np.float32), np.asarray(f, dtype=np.uint32)
+
+
+# -- axes -----------------------------------------------------------------------------------
+
+def axis_title(name: str) -> str:
+    """'alpha (deg)', 'omega_v (deg/s)', 'mach', 'altitude (m)'."""
+    _, unit = display_value(name, 1.0)
+    return f"{name} ({unit.strip()})" if unit.strip() else name
+
+
+def nice_ticks(lo: float, hi: float, target: int = 5) -> np.ndarray:
+    """Round tick values inside [lo, hi] (display units)."""
+    span = hi - lo
+    if not span > 0:
+        return np.array([lo])
+    raw = span / target
+    mag = 10 ** math.floor(math.log10(raw))
+    step = min((m * mag for m in (1, 2, 2.5, 5, 10) if m * mag >= raw), default=10 * mag)
+    start = math.ceil(lo / step - 1e-9) * step
+    return np.arange(start, hi + step * 1e-9, step)
+
+
+def axis_ticks(section: Section, layout: Layout):
+    """Tick labels and the frame of the section plane.
+
+    Returns (labels, segments): labels a list of (text, position (3,), anchor); segments
+    (S, 2, 3) line segments (the frame of layer 0 and the tick marks)."""
+    labels, segs = [], []
+    ext = layout.extent
+    dx, dy = layout.spacing
+    pad = 0.6 * max(dx, dy)
+    z = layout.z(0)
+    x0, x1, y0, y1 = -pad, ext + pad, -pad, ext + pad
+    segs += [[[x0, y0, z], [x1, y0, z]], [[x1, y0, z], [x1, y1, z]], [[x1, y1, z], [x0, y1, z]],
+             [[x0, y1, z], [x0, y0, z]]]
+    for d, ax in enumerate(section.axes[:2]):
+        vals = np.array([display_value(ax.name, v)[0] for v in ax.values])
+        lo, hi = float(vals[0]), float(vals[-1])
+        for t in nice_ticks(lo, hi):
+            frac = (t - lo) / (hi - lo) if hi > lo else 0.0
+            s = frac * ext
+            text = f"{t:g}"
+            if d == 0:
+                labels.append((text, np.array([s, y0 - 0.25, z]), "top-center"))
+                segs.append([[s, y0, z], [s, y0 - 0.15, z]])
+            else:
+                labels.append((text, np.array([x0 - 0.25, s, z]), "center-right"))
+                segs.append([[x0, s, z], [x0 - 0.15, s, z]])
+        title = axis_title(ax.name)
+        if d == 0:
+            labels.append((title, np.array([ext / 2, y0 - 1.0, z]), "top-center"))
+        else:
+            labels.append((title, np.array([x0 - 1.4, ext / 2, z]), "center-right"))
+    if len(section.axes) == 3:
+        ax = section.axes[2]
+        for k, v in enumerate(ax.values):
+            shown, unit = display_value(ax.name, float(v))
+            labels.append((f"{ax.name} = {shown:.4g}{unit}", np.array([x1 + 0.3, y1, layout.z(k)]), "center-left"))
+    return labels, np.asarray(segs, dtype=np.float32)
+
+
+def status_text(section: Section, index: tuple[int, ...]) -> str:
+    """One line: the class of an attainable point or why a point is unattainable."""
+    idx = tuple(int(i) for i in index)
+    st = int(section["status"][idx])
+    if st == 0:
+        return f"attainable, {CLASS_NAMES[int(section['stability'][idx])]}"
+    k = int(section["limit"][idx])
+    why = STATUS_NAMES[st].replace("_", " ")
+    if k >= 0:
+        names = section.states + section.controls
+        side = "max" if int(section["limit_side"][idx]) > 0 else "min"
+        val, unit = display_value(names[k], float(section["limit_value"][idx]))
+        return f"unattainable: {why}, {names[k]} at its {side} limit ({val:.4g}{unit})"
+    return f"unattainable: {why}"
+
+
+__all__ = ["Layout", "layout_for", "MarkerSet", "class_markers", "unattainable_points", "boundary_points",
+           "marker_mesh", "axis_ticks", "axis_title", "nice_ticks", "status_text", "CLASS_SHAPES",
+           "CLASS_COLORS", "LIMIT_COLORS", "UNATTAINABLE_COLOR", "EXTENT"]

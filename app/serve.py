@@ -1,0 +1,177 @@
+"""``aeset-serve``: the explorer of attainable equilibrium sets (viser).
+
+    aeset-serve [--host 127.0.0.1] [--port 8080] [--data DIR] [--cache DIR]
+
+``Explorer`` owns the viser server, the section cache shared by all tabs and one
+``Session`` per connected tab (``explorer.sessions[client_id]``).  On start it shows a
+bundled section (``data/sections/<preset>.h5``) or computes the cheap default f16-sl
+alpha x beta section (40 x 40, under a second; cached on disk after the first start).
+"""
+from __future__ import annotations
+
+import argparse
+import collections
+import logging
+import sys
+import threading
+import time
+from pathlib import Path
+
+import viser
+
+from aeset.engine.aircraft import DATA_DIR
+from aeset.engine.cache import SectionCache
+from aeset.engine.compute import AxisSpec, SectionSpec
+from aeset.engine.errors import AesetError
+from aeset.engine.section import Section, SectionFileError
+from aeset.engine.units import DEG
+
+from .session import Session
+
+log = logging.getLogger("aeset.app")
+
+SECTIONS_DIR = DATA_DIR / "sections"
+DEFAULT_PRESETS = ("f16-fig6a", "f18-fig4a", "f14-fig8a")  # first bundled one found is shown on start
+DEFAULT_SPEC = SectionSpec(
+    aircraft="f16-sl", system="reduced", constraints=("alpha", "beta", "omega_v"),
+    axes=(AxisSpec("alpha", -10 * DEG, 45 * DEG, 40), AxisSpec("beta", -20 * DEG, 20 * DEG, 40)),
+    fixed=(("omega_v", 0.0),), altitude=5000.0, mach=0.4,
+    title="F-16 (Stevens & Lewis tables): alpha x beta, Omega_V = 0, M 0.4, H 5 km")
+MEMORY_SECTIONS = 16  # sections kept in memory (LRU) besides the disk cache
+
+
+class Explorer:
+    def __init__(self, *, host: str = "127.0.0.1", port: int = 8080, data_dirs=(), cache_dir=None,
+                 sections_dir: Path | None = SECTIONS_DIR, verbose: bool = False):
+        self.data_dirs = tuple(Path(d) for d in data_dirs)
+        self.cache = SectionCache(cache_dir, extra_dirs=self.data_dirs)
+        self.sections_dir = Path(sections_dir) if sections_dir is not None else None
+        self._memory: collections.OrderedDict = collections.OrderedDict()
+        self._memory_lock = threading.Lock()
+        self.sessions: dict[int, Session] = {}
+        self.default_section, self.default_source = self._default_section()
+        self.server = viser.ViserServer(host=host, port=port, label="aeset explorer", verbose=verbose)
+        self.server.initial_camera.position = (5.0, -3.0, 13.0)  # see Session._aim_camera
+        self.server.initial_camera.look_at = (5.0, 5.0, 0.0)
+        self.server.initial_camera.up = (0.0, 0.0, 1.0)
+        self.server.on_client_connect(self._connect)
+        self.server.on_client_disconnect(self._disconnect)
+
+    @property
+    def url(self) -> str:
+        return f"http://{self.server.get_host()}:{self.server.get_port()}"
+
+    # -- sections shared by all tabs ------------------------------------------------------
+    def _default_section(self) -> tuple[Section, str]:
+        for name in DEFAULT_PRESETS:
+            sec = self.bundled(name)
+            if sec is not None:
+                return sec, f"bundled section {name}"
+        sec, hit = self.cache.get_or_compute(DEFAULT_SPEC)
+        self._remember(DEFAULT_SPEC, sec)
+        return sec, "default section" + (" (cached)" if hit else "")
+
+    def bundled(self, preset: str) -> Section | None:
+        if self.sections_dir is None:
+            return None
+        path = self.sections_dir / f"{preset}.h5"
+        if not path.is_file():
+            return None
+        key = ("bundled", str(path), path.stat().st_mtime)
+        with self._memory_lock:
+            if key in self._memory:
+                self._memory.move_to_end(key)
+                return self._memory[key]
+        try:
+            sec = Section.load(path)
+        except SectionFileError as e:
+            log.warning("ignoring bundled section: %s", e)
+            return None
+        self._remember(key, sec)
+        return sec
+
+    def _remember(self, key, sec: Section) -> None:
+        with self._memory_lock:
+            self._memory[key] = sec
+            self._memory.move_to_end(key)
+            while len(self._memory) > MEMORY_SECTIONS:
+                self._memory.popitem(last=False)
+
+    def lookup(self, spec: SectionSpec) -> Section | None:
+        """A section already computed for this spec (memory, then disk cache), else None."""
+        with self._memory_lock:
+            if spec in self._memory:
+                self._memory.move_to_end(spec)
+                return self._memory[spec]
+        sec = self.cache.get(spec)
+        if sec is not None:
+            self._remember(spec, sec)
+        return sec
+
+    def compute(self, spec: SectionSpec, progress, cancel) -> Section:
+        sec, _ = self.cache.get_or_compute(spec, progress=progress, cancel=cancel)
+        self._remember(spec, sec)
+        return sec
+
+    # -- tabs -----------------------------------------------------------------------------
+    def _connect(self, client: viser.ClientHandle) -> None:
+        try:
+            session = Session(self, client)
+            self.sessions[client.client_id] = session
+            session.show(self.default_section, self.default_source)
+        except Exception:  # noqa: BLE001 - one tab's failure must not take the server down
+            log.exception("could not build the panel for client %s", client.client_id)
+
+    def _disconnect(self, client: viser.ClientHandle) -> None:
+        s = self.sessions.pop(client.client_id, None)
+        if s is not None and s._cancel is not None:
+            s._cancel.set()
+
+    def wait_for_session(self, timeout: float = 10.0) -> Session:
+        """The newest session, waiting for one to connect (tests, bench)."""
+        t0 = time.monotonic()
+        while time.monotonic() - t0 < timeout:
+            if self.sessions:
+                return self.sessions[max(self.sessions)]
+            time.sleep(0.02)
+        raise TimeoutError("no client connected")
+
+    def stop(self) -> None:
+        for s in list(self.sessions.values()):
+            if s._cancel is not None:
+                s._cancel.set()
+        self.server.stop()
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(prog="aeset-serve", description="Explore attainable equilibrium sets in a browser.")
+    ap.add_argument("--host", default="127.0.0.1")
+    ap.add_argument("--port", type=int, default=8080)
+    ap.add_argument("--data", action="append", default=[], metavar="DIR", help="extra aircraft folder (repeatable)")
+    ap.add_argument("--cache", default=None, metavar="DIR", help="section cache folder (default ~/.cache/aeset)")
+    ap.add_argument("--verbose", action="store_true", help="log viser connections")
+    args = ap.parse_args(argv)
+    logging.basicConfig(level=logging.INFO, format="%(asctime)s %(levelname)s %(name)s: %(message)s")
+    for d in args.data:
+        if not Path(d).is_dir():
+            print(f"aeset-serve: --data {d}: no such folder", file=sys.stderr)
+            return 2
+    try:
+        explorer = Explorer(host=args.host, port=args.port, data_dirs=args.data, cache_dir=args.cache,
+                            verbose=args.verbose)
+    except (AesetError, OSError) as e:
+        print(f"aeset-serve: {e}", file=sys.stderr)
+        return 1
+    print(f"aeset explorer: {explorer.url}  ({explorer.default_source})", flush=True)
+    try:
+        while True:
+            time.sleep(3600)
+    except KeyboardInterrupt:
+        pass
+    finally:
+        explorer.stop()
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
