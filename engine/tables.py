@@ -9,11 +9,20 @@ from __future__ import annotations
 import numpy as np
 
 
-def _locate(bp: np.ndarray, x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Interval index i (clipped to the end intervals) and fraction t, x = bp[i] + t (bp[i+1]-bp[i])."""
-    i = np.clip(np.searchsorted(bp, x, side="right") - 1, 0, bp.size - 2)
+def locate(bp: np.ndarray, x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Interval index i (clipped to the end intervals) and fraction t, x = bp[i] + t (bp[i+1]-bp[i]).
+
+    Tables on the same breakpoints can share one ``locate`` (``Table.at``): the build-up of a
+    model evaluates a dozen tables on the same alpha.
+    """
+    i = np.searchsorted(bp, x, side="right") - 1
+    np.minimum(i, bp.size - 2, out=i)
+    np.maximum(i, 0, out=i)
     t = (x - bp[i]) / (bp[i + 1] - bp[i])
     return i, t
+
+
+_locate = locate
 
 
 class Table1D:
@@ -22,7 +31,10 @@ class Table1D:
         self.data = np.asarray(data, dtype=float)
 
     def __call__(self, x):
-        i, t = _locate(self.bp, np.asarray(x, dtype=float))
+        return self.at(_locate(self.bp, np.asarray(x, dtype=float)))
+
+    def at(self, loc):
+        i, t = loc
         d = self.data
         return d[i] + t * (d[i + 1] - d[i])
 
@@ -36,8 +48,10 @@ class Table2D:
         self.data = np.asarray(data, dtype=float)
 
     def __call__(self, x0, x1):
-        i, s = _locate(self.bp0, np.asarray(x0, dtype=float))
-        k, t = _locate(self.bp1, np.asarray(x1, dtype=float))
+        return self.at(_locate(self.bp0, np.asarray(x0, dtype=float)), _locate(self.bp1, np.asarray(x1, dtype=float)))
+
+    def at(self, loc0, loc1):
+        (i, s), (k, t) = loc0, loc1
         d = self.data
         a = d[i, k] + t * (d[i, k + 1] - d[i, k])
         b = d[i + 1, k] + t * (d[i + 1, k + 1] - d[i + 1, k])

@@ -16,7 +16,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..tables import Table1D, Table2D
+from ..tables import Table1D, Table2D, locate
 from ..units import DEG, FT, LBF
 
 _DAMPING = ("CXq", "CYr", "CYp", "CZq", "Clr", "Clp", "Cmq", "Cnr", "Cnp")
@@ -26,6 +26,8 @@ _RAD2DEG = 1.0 / DEG
 class F16StevensLewis:
     def __init__(self, d, geometry):
         A, E, AB, B = "alpha_deg", "elevator_deg", "abs_beta_deg", "beta_deg"
+        # all tables on one axis name share its breakpoints (DataDoc.breakpoints), so locate()
+        # on the first table's breakpoints is valid for the others
 
         def t2(name, axes):
             (b0, b1), data = d.table(name, axes)
@@ -63,19 +65,23 @@ class F16StevensLewis:
         drdr = rudder * _RAD2DEG / c["rudder_norm_deg"]
         cq = self.cbar * q / (2.0 * V)
         b2v = self.b / (2.0 * V)
-        d = {k: t(a) for k, t in self.damping.items()}
+        la = locate(self.CZa.bp, a)  # every table shares the alpha breakpoints: locate once
+        le = locate(self.CX.bp0, de)
+        lb = locate(self.dCl_dail.bp0, bd)
         sb = np.sign(bd)
         ab = np.abs(bd)
-        CX = self.CX(de, a) + cq * d["CXq"]
+        lab = locate(self.Cl.bp0, ab)
+        d = {k: t.at(la) for k, t in self.damping.items()}
+        CX = self.CX.at(le, la) + cq * d["CXq"]
         CY = (c["CY_beta_per_deg"] * bd + c["CY_aileron"] * dail + c["CY_rudder"] * drdr
               + b2v * (d["CYr"] * r + d["CYp"] * p))
         # Stevens writes (beta/57.3)^2 with beta in degrees
-        CZ = (self.CZa(a) * (1.0 - (bd / 57.3) ** 2) + c["CZ_elevator"] * de / c["elevator_norm_deg_CZ"]
+        CZ = (self.CZa.at(la) * (1.0 - (bd / 57.3) ** 2) + c["CZ_elevator"] * de / c["elevator_norm_deg_CZ"]
               + cq * d["CZq"])
-        Cl = (sb * self.Cl(ab, a) + self.dCl_dail(bd, a) * dail + self.dCl_drud(bd, a) * drdr
+        Cl = (sb * self.Cl.at(lab, la) + self.dCl_dail.at(lb, la) * dail + self.dCl_drud.at(lb, la) * drdr
               + b2v * (d["Clr"] * r + d["Clp"] * p))
-        Cm = self.CM(de, a) + cq * d["Cmq"] - CZ * dx_cg
-        Cn = (sb * self.Cn(ab, a) + self.dCn_dail(bd, a) * dail + self.dCn_drud(bd, a) * drdr
+        Cm = self.CM.at(le, la) + cq * d["Cmq"] - CZ * dx_cg
+        Cn = (sb * self.Cn.at(lab, la) + self.dCn_dail.at(lb, la) * dail + self.dCn_drud.at(lb, la) * drdr
               + b2v * (d["Cnr"] * r + d["Cnp"] * p) + CY * dx_cg * self.cbar / self.b)
         return CX, CY, CZ, Cl, Cm, Cn
 
