@@ -221,9 +221,6 @@ def _spec_from_args(args, n_axes: tuple[int, ...]):
         cons = PAPER_SETS[args.system][0] if args.system == "reduced" else ("V", "turn_rate", "gamma", "beta")
     alt = _altitude(args)
     mach = 0.4 if args.mach is None else args.mach
-    for a in axes:
-        if a.name == "altitude":
-            pass
     opts = TrimOptions()
     if args.max_iterations:
         opts = replace(opts, max_iterations=args.max_iterations)
@@ -324,13 +321,15 @@ def cmd_stack(args) -> int:
 
 
 def cmd_line(args) -> int:
+    from .trim import STATUS_NAMES
+
     args.line = True
     sec = _compute_cmd(args, (1,), "line")
     if args.json:
         out = {
             "parameter": sec.axes[0].name, "units": sec.axes[0].units,
             "values": sec.axes[0].values.tolist(),
-            "status": [str(s) for s in np.array(__import__("aeset.engine.trim", fromlist=["STATUS_NAMES"]).STATUS_NAMES)[sec["status"]]],
+            "status": [STATUS_NAMES[int(s)] for s in sec["status"]],
             "controls": {c: [_nan_to_none(float(v)) for v in sec["u"][:, j]] for j, c in enumerate(sec.controls)},
             "state": {s: [_nan_to_none(float(v)) for v in sec["x"][:, j]] for j, s in enumerate(sec.states)},
             "eigenvalues": [(_complex_list(ev) if np.all(np.isfinite(ev)) else None) for ev in sec["eigenvalues"]],

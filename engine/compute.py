@@ -197,8 +197,6 @@ def validate_spec(spec: SectionSpec, aircraft: Aircraft) -> None:
             if lo < vlo - 1e-12 or hi > vhi + 1e-12:
                 raise SpecError(f"{k} {_fmt(k, lo)} .. {_fmt(k, hi)} is outside {aircraft.name}'s data validity "
                                 f"{_fmt(k, vlo)} .. {_fmt(k, vhi)}")
-    for k in ("n_z", "n_y"):
-        pass
     if "radius" in spans and spans["radius"][0] <= 0.0 <= spans["radius"][1]:
         raise SpecError("radius must not be zero: positive for right turns, negative for left")
 
@@ -450,8 +448,8 @@ def compute(spec: SectionSpec, *, aircraft: Aircraft | None = None, extra_dirs=(
                     r = grid.solve(pts[ok], st.z[prev[ok]], options)
                     st.store(pts[ok], r)
                     seeded = bool(np.any(r["converged"]))
-            _fill(grid, st, pts, (0, 1), options, prog, 0, alternates, seed_first=seeded)
-            prog(int(np.sum(st.converged)) + (grid.P - n0 * n1 * (j + 1)) * 0, f"slice {j + 1}/{n2}")
+            _fill(grid, st, pts, (0, 1), options, prog, n0 * n1 * j, alternates, seed_first=seeded)
+            prog(n0 * n1 * (j + 1), f"slice {j + 1}/{n2}")
     prog(grid.P, "linearising")
     sec = _assemble(grid, st, ac, spec, alternates, time.perf_counter() - t0)
     if progress is not None:

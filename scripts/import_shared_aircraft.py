@@ -117,6 +117,7 @@ def f16_stevens_lewis(shared: Path) -> None:
             "power_slope_low": 64.94,
             "power_slope_high": 217.38,
             "power_offset_high": -117.38,
+            "power_mil_percent": 50.0,
         },
     }
     _dump(ROOT / "data/aircraft/f16-sl/aircraft.json", out)

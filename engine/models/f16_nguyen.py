@@ -23,42 +23,13 @@ from __future__ import annotations
 
 import numpy as np
 
+from .stevens_lewis_engine import StevensLewisEngine
 from ..tables import Table1D, Table2D
 from ..tables3d import Table3D
 from ..units import DEG, FT, LBF
 
 _RAD2DEG = 1.0 / DEG
 _DAMPING = ("CXq", "CYr", "CYp", "CZq", "Clr", "Clp", "Cmq", "Cnr", "Cnp")
-
-
-class StevensLewisEngine:
-    """Steady-state Stevens & Lewis engine: throttle -> power (tgear) -> thrust blend of tables."""
-
-    def __init__(self, d):
-        def t2(name):
-            (b0, b1), data = d.table(name, ("mach", "altitude_ft"))
-            return Table2D(b0, b1, data)
-
-        self.tables = {k: t2(f"thrust_{k}_lbf") for k in ("idle", "mil", "max")}
-        self.c = {k: d.number(f"constants.{k}") for k in (
-            "power_breakpoint_throttle", "power_slope_low", "power_slope_high", "power_offset_high",
-            "power_mil_percent")}
-
-    def power(self, throttle):
-        c = self.c
-        return np.where(throttle <= c["power_breakpoint_throttle"], c["power_slope_low"] * throttle,
-                        c["power_slope_high"] * throttle + c["power_offset_high"])
-
-    def thrust(self, altitude, mach, throttle):
-        pw = self.power(throttle)
-        pm = self.c["power_mil_percent"]
-        h_ft = np.broadcast_to(np.asarray(altitude, dtype=float) / FT, np.shape(mach))
-        t_idle = self.tables["idle"](mach, h_ft)
-        t_mil = self.tables["mil"](mach, h_ft)
-        t_max = self.tables["max"](mach, h_ft)
-        t = np.where(pw < pm, t_idle + (t_mil - t_idle) * pw / pm,
-                     t_mil + (t_max - t_mil) * (pw - pm) / (100.0 - pm))
-        return t * LBF
 
 
 class F16Nguyen:

@@ -17,7 +17,8 @@ from __future__ import annotations
 import numpy as np
 
 from ..tables import Table1D, Table2D, locate
-from ..units import DEG, FT, LBF
+from ..units import DEG
+from .stevens_lewis_engine import StevensLewisEngine
 
 _DAMPING = ("CXq", "CYr", "CYp", "CZq", "Clr", "Clp", "Cmq", "Cnr", "Cnp")
 _RAD2DEG = 1.0 / DEG
@@ -47,11 +48,10 @@ class F16StevensLewis:
         self.dCn_dail = t2("dCn_dail", (B, A))
         self.dCn_drud = t2("dCn_drud", (B, A))
         self.damping = {k: t1(k, A) for k in _DAMPING}
-        self.thrust_tables = {k: t2(f"thrust_{k}_lbf", ("mach", "altitude_ft")) for k in ("idle", "mil", "max")}
+        self.engine = StevensLewisEngine(d)
         c = {k: d.number(f"constants.{k}") for k in (
             "CY_beta_per_deg", "CY_aileron", "CY_rudder", "CZ_elevator", "aileron_norm_deg",
-            "rudder_norm_deg", "elevator_norm_deg_CZ", "power_breakpoint_throttle",
-            "power_slope_low", "power_slope_high", "power_offset_high")}
+            "rudder_norm_deg", "elevator_norm_deg_CZ")}
         self.c = c
         self.b = geometry["b"]
         self.cbar = geometry["cbar"]
@@ -85,17 +85,5 @@ class F16StevensLewis:
               + b2v * (d["Cnr"] * r + d["Cnp"] * p) + CY * dx_cg * self.cbar / self.b)
         return CX, CY, CZ, Cl, Cm, Cn
 
-    def power(self, throttle):
-        """Steady-state engine power (percent) for a throttle 0..1: Stevens' tgear."""
-        c = self.c
-        return np.where(throttle <= c["power_breakpoint_throttle"], c["power_slope_low"] * throttle,
-                        c["power_slope_high"] * throttle + c["power_offset_high"])
-
     def thrust(self, altitude, mach, throttle):
-        pw = self.power(throttle)
-        h_ft = np.broadcast_to(altitude / FT, np.shape(mach))
-        t_idle = self.thrust_tables["idle"](mach, h_ft)
-        t_mil = self.thrust_tables["mil"](mach, h_ft)
-        t_max = self.thrust_tables["max"](mach, h_ft)
-        t = np.where(pw < 50.0, t_idle + (t_mil - t_idle) * pw * 0.02, t_mil + (t_max - t_mil) * (pw - 50.0) * 0.02)
-        return t * LBF
+        return self.engine.thrust(altitude, mach, throttle)
