@@ -36,7 +36,8 @@ class Table1D:
     def at(self, loc):
         i, t = loc
         d = self.data
-        return d[i] + t * (d[i + 1] - d[i])
+        d0 = d.take(i)
+        return d0 + t * (d.take(i + 1) - d0)
 
 
 class Table2D:
@@ -46,13 +47,20 @@ class Table2D:
         self.bp0 = np.asarray(bp0, dtype=float)
         self.bp1 = np.asarray(bp1, dtype=float)
         self.data = np.asarray(data, dtype=float)
+        self._flat = np.ascontiguousarray(self.data).ravel()
 
     def __call__(self, x0, x1):
         return self.at(_locate(self.bp0, np.asarray(x0, dtype=float)), _locate(self.bp1, np.asarray(x1, dtype=float)))
 
     def at(self, loc0, loc1):
         (i, s), (k, t) = loc0, loc1
-        d = self.data
-        a = d[i, k] + t * (d[i, k + 1] - d[i, k])
-        b = d[i + 1, k] + t * (d[i + 1, k + 1] - d[i + 1, k])
+        d = self._flat
+        n1 = self.bp1.size
+        j = i * n1 + k  # one flat gather per corner: cheaper than 2-D fancy indexing
+        d00 = d.take(j)
+        d01 = d.take(j + 1)
+        d10 = d.take(j + n1)
+        d11 = d.take(j + n1 + 1)
+        a = d00 + t * (d01 - d00)
+        b = d10 + t * (d11 - d10)
         return a + s * (b - a)
