@@ -187,7 +187,8 @@ def _polygon(n: int, r: float = 1.0, phase: float = 0.0):
     return v, f
 
 
-def _bars(angles_deg, half_len=1.0, half_width=0.17):
+def _bars(angles_deg, half_width=0.17):
+    half_len = math.sqrt(1.0 - half_width ** 2)  # bar corners on the unit circle
     verts, faces = [], []
     for a in angles_deg:
         c, s = math.cos(math.radians(a)), math.sin(math.radians(a))
@@ -226,7 +227,7 @@ def marker_mesh(shape: str) -> tuple[np.ndarray, np.ndarray]:
     elif shape == "triangle":
         v, f = _polygon(3, 1.0, np.pi / 2)
     elif shape == "square":
-        v, f = _polygon(4, 0.85 * math.sqrt(2), np.pi / 4)
+        v, f = _polygon(4, 0.99, np.pi / 4)
     else:
         raise ValueError(f"unknown marker shape {shape!r}")
     return np.asarray(v, dtype=np.float32), np.asarray(f, dtype=np.uint32)

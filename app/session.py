@@ -285,9 +285,9 @@ class Session:
         return self.compute_form()
 
     @guarded
-    def set_form(self, **changes) -> str:
+    def set_form(self, *, compute: bool = True, **changes) -> str:
         """Set panel fields by name: aircraft, system, altitude, mach, fixed (text),
-        axis names via axis0/axis1/axis2; then compute or show."""
+        axis names via axis0/axis1/axis2; then (``compute``) compute or show."""
         with self._sync():
             for k, v in changes.items():
                 if k in ("axis0", "axis1", "axis2"):
@@ -295,7 +295,21 @@ class Session:
                 else:
                     {"aircraft": self.h_aircraft, "system": self.h_system, "altitude": self.h_alt,
                      "mach": self.h_mach, "fixed": self.h_fixed, "constraints": self.h_cset}[k].value = v
-        return self.compute_form()
+        if "fixed" not in changes:
+            self._on_axis_name()
+        return self.compute_form() if compute else self.say("form updated")
+
+    @guarded
+    def set_stack(self, name: str, start: float, stop: float, count: int, *, compute: bool = False) -> str:
+        """Stack sections along ``name`` over [start, stop] (display units), ``count`` layers;
+        name 'none' for a single section."""
+        h_name, h_rng, h_n = self.h_axes[2]
+        with self._sync():
+            h_name.value = name
+            h_rng.value = (float(start), float(stop))
+            h_n.value = int(count)
+        self._on_axis_name()
+        return self.compute_form() if compute else self.say("stack axis set")
 
     @guarded
     def compute_form(self) -> str:

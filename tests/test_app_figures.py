@@ -1,0 +1,121 @@
+"""Figure builders (app/figures.py): pure functions from engine results to plotly figures."""
+import re
+
+import numpy as np
+import pytest
+
+from aeset.app import figures
+from aeset.engine.compute import AxisSpec, SectionSpec, compute
+from aeset.engine.lines import compute_line
+from aeset.engine.stability import CLASS_KEYS, CLASS_NAMES
+from aeset.engine.units import DEG
+
+RED = ("alpha", "beta", "omega_v")
+
+
+def _arr(v):
+    """A plotly trace array (list, tuple or ndarray; plotly 6+ keeps ndarrays) as floats."""
+    return np.asarray(v, dtype=float)
+
+
+@pytest.fixture(scope="module")
+def section():
+    return compute(SectionSpec("f16-sl", "reduced", RED, (AxisSpec("alpha", -10 * DEG, 45 * DEG, 30),
+                                                          AxisSpec("beta", -20 * DEG, 20 * DEG, 24)),
+                               fixed=(("omega_v", 0.0),)))
+
+
+@pytest.fixture(scope="module")
+def line():
+    return compute_line(SectionSpec("f16-sl", "reduced", RED, (AxisSpec("omega_v", 0.0, 360 * DEG, 61),),
+                                    fixed=(("alpha", 10 * DEG), ("beta", 0.0))))
+
+
+def _unstable_point(section):
+    ev = section["eigenvalues"]
+    att = np.argwhere((section["status"] == 0) & (section["stability"] > 0))
+    return tuple(att[len(att) // 2])
+
+
+def test_spectrum_holds_exactly_the_points_eigenvalues(section):
+    idx = _unstable_point(section)
+    ev = section["eigenvalues"][idx]
+    fig = figures.spectrum_figure(ev)
+    tr = fig.data[0]
+    # the same floats, in the same order: no tolerance needed (nothing is recomputed)
+    np.testing.assert_array_equal(_arr(tr.x), ev.real)
+    np.testing.assert_array_equal(_arr(tr.y), ev.imag)
+    assert len(fig.data) == 1
+    # the unstable half-plane is shaded from Re = 0 rightwards and covers every eigenvalue's Im
+    rect = [s for s in fig.layout.shapes if s.type == "rect"][0]
+    assert rect.x0 == 0 and rect.x1 >= ev.real.max() and rect.y0 <= ev.imag.min() and rect.y1 >= ev.imag.max()
+    # the hover text gives each eigenvalue's natural frequency and damping
+    for lam, text in zip(ev, tr.hovertext):
+        wn = float(re.search(r"wn = ([-0-9.e+]+)", text).group(1))
+        assert wn == pytest.approx(abs(lam), rel=1e-3)  # printed to 4 significant digits
+
+
+def test_spectrum_of_an_unattainable_point_is_empty(section):
+    idx = tuple(np.argwhere(section["status"] != 0)[0])
+    fig = figures.spectrum_figure(section["eigenvalues"][idx])
+    assert len(fig.data[0].x) == 0
+
+
+def test_stability_map_has_one_trace_per_class_present(section):
+    fig = figures.stability_map_figure(section)
+    cls = [t for t in fig.data if t.legendgroup == "class"]
+    present = [CLASS_NAMES[c] for c in range(len(CLASS_KEYS)) if np.any(section["stability"] == c)]
+    assert [t.name for t in cls] == present
+    for t in cls:
+        assert len(t.x) == int(np.sum(section["stability"] == CLASS_NAMES.index(t.name)))
+    un = [t for t in fig.data if t.name == "unattainable"]
+    assert len(un) == 1 and len(un[0].x) == int(np.sum(section["status"] != 0))
+    # the map's axes are in degrees
+    assert _arr(cls[0].x).min() >= -10 - 1e-9 and _arr(cls[0].x).max() <= 45 + 1e-9
+    assert fig.layout.xaxis.title.text == "alpha (deg)"
+    # paper Fig. 2 symbols: stable filled circle, saddle x, unstable focus open circle
+    sym = {t.name: t.marker.symbol for t in cls}
+    assert sym.get("stable", "circle") == "circle" and sym.get("saddle", "x-thin-open").startswith("x")
+    assert sym.get("unstable focus", "circle-open") == "circle-open"
+
+
+def test_point_table_in_degrees(section):
+    idx = tuple(np.argwhere(section["status"] == 0)[0])
+    html = figures.point_html(section, idx)
+    alpha_deg = section["x"][idx][section.states.index("alpha")] / DEG
+    assert f"{alpha_deg:.4g}" in html and "deg/s" in html
+    for c in section.controls:
+        assert f"<td>{c}</td>" in html
+    # one row per mode (real eigenvalue or complex pair)
+    ev = section["eigenvalues"][idx]
+    n_modes = int(np.sum(ev.imag > 1e-9 * np.maximum(1, abs(ev))) + np.sum(np.abs(ev.imag) <= 1e-9 * np.maximum(1, abs(ev))))
+    assert html.count("<tr") - 1 - (len(section.states) + len(section.controls) + 1) == n_modes
+
+
+def test_legend_lists_every_class(section):
+    html = figures.legend_html(figures.class_counts(section), boundary=True)
+    for name in CLASS_NAMES:
+        assert name in html
+    assert "rudder" in html and "unattainable" in html
+
+
+def test_line_figures_mark_the_events(line):
+    assert {e["type"] for e in line.events} >= {"hopf", "saturation"}  # F-16 Fig. 7-like line
+    fu = figures.line_controls_figure(line)
+    ctrl = [t for t in fu.data if t.name in line.controls]
+    assert [t.name for t in ctrl] == list(line.controls)
+    np.testing.assert_allclose(_arr(ctrl[0].y), line["u"][:, 0] / DEG)
+    # one dotted vertical line per event on every control panel, at the event's value in deg/s
+    vlines = [s for s in fu.layout.shapes if s.line.dash == "dot"]
+    assert len(vlines) == len(line.events) * len(line.controls)
+    assert sorted({round(s.x0, 9) for s in vlines}) == sorted({round(e["value"] / DEG, 9) for e in line.events})
+    fe = figures.eigen_locus_figure(line)
+    locus = fe.data[0]
+    att = line["status"] == 0
+    assert len(locus.x) == int(att.sum()) * len(line.states)
+    marked = [t for t in fe.data[1:]]
+    assert {t.name for t in marked} == {e["label"] for e in line.events if e["type"] in ("hopf", "real_crossing")}
+    hopf = [t for t in marked if t.name.startswith("hopf")][0]
+    # a Hopf point shows the pair nearest the imaginary axis: conjugates, small real part
+    assert _arr(hopf.y)[0] == pytest.approx(-_arr(hopf.y)[1]) and abs(_arr(hopf.x)[0]) < 0.2
+    assert "hopf" in figures.events_html(line)

@@ -1,0 +1,138 @@
+"""Scene builder (app/scene.py): marker arrays and the click-ray -> grid index mapping.
+
+Pure functions of a computed Section; no server.  The section is the cheap f16-sl
+alpha x beta grid (under a second)."""
+import numpy as np
+import pytest
+
+from aeset.app import scene
+from aeset.engine.compute import AxisSpec, SectionSpec, compute
+from aeset.engine.stability import CLASS_KEYS
+from aeset.engine.units import DEG
+
+RED = ("alpha", "beta", "omega_v")
+
+
+@pytest.fixture(scope="module")
+def section():
+    return compute(SectionSpec("f16-sl", "reduced", RED, (AxisSpec("alpha", -10 * DEG, 45 * DEG, 30),
+                                                          AxisSpec("beta", -20 * DEG, 20 * DEG, 24)),
+                               fixed=(("omega_v", 0.0),)))
+
+
+@pytest.fixture(scope="module")
+def stack():
+    return compute(SectionSpec("f16-sl", "reduced", RED, (AxisSpec("alpha", 0.0, 30 * DEG, 10),
+                                                          AxisSpec("beta", -10 * DEG, 10 * DEG, 8),
+                                                          AxisSpec("omega_v", 0.0, 60 * DEG, 3))))
+
+
+def test_one_marker_per_attainable_point_with_the_papers_shape(section):
+    lay = scene.layout_for(section)
+    sets = scene.class_markers(section, lay)
+    assert sum(len(m.positions) for m in sets) == int(np.sum(section["status"] == 0))
+    assert [m.key for m in sets] == [k for c, k in enumerate(CLASS_KEYS) if np.any(section["stability"] == c)]
+    for m in sets:
+        code = CLASS_KEYS.index(m.key)
+        assert np.all(section["stability"][m.indices[:, 0], m.indices[:, 1]] == code)
+        # positions are exactly the layout's positions of those grid indices
+        np.testing.assert_array_equal(m.positions, lay.positions(m.indices[:, 0], m.indices[:, 1]))
+    shapes = {m.key: m.shape for m in sets}
+    assert shapes.get("stable", "disc") == "disc" and shapes.get("saddle", "cross") == "cross"
+    assert scene.CLASS_SHAPES["unstable_focus"] == "ring" and scene.CLASS_SHAPES["unstable_node"] == "asterisk"
+    assert scene.CLASS_SHAPES["saddle_focus"] == "diamond"
+    assert len(set(scene.CLASS_SHAPES.values())) == len(CLASS_KEYS)  # every class its own shape
+
+
+def test_unattainable_points_are_the_rest(section):
+    lay = scene.layout_for(section)
+    n_att = sum(len(m.positions) for m in scene.class_markers(section, lay))
+    assert len(scene.unattainable_points(section, lay)) + n_att == section["status"].size
+
+
+@pytest.mark.parametrize("direction", [(0.0, 0.0, -1.0), (0.3, -0.4, -1.0), (-0.7, 0.2, -0.5)])
+def test_ray_through_each_node_maps_back_to_it(section, direction):
+    lay = scene.layout_for(section)
+    d = np.asarray(direction)
+    n0, n1 = section.shape
+    for i in range(n0):
+        for j in range(0, n1, 3):
+            p = lay.positions(np.array([i]), np.array([j]))[0]
+            origin = p - 8.0 * d  # start above the plane, on the ray through the node
+            assert lay.ray_to_index(origin, d) == (i, j)
+
+
+def test_ray_within_half_a_spacing_picks_the_nearest_node(section):
+    lay = scene.layout_for(section)
+    dx, dy = lay.spacing
+    p = lay.positions(np.array([7]), np.array([5]))[0]
+    # 0.45 of a spacing off still rounds to the node; 0.55 goes to the neighbour
+    assert lay.ray_to_index(p + [0.45 * dx, -0.45 * dy, 5.0], (0, 0, -1)) == (7, 5)
+    assert lay.ray_to_index(p + [0.55 * dx, 0.0, 5.0], (0, 0, -1)) == (8, 5)
+
+
+def test_rays_off_the_section_give_none(section):
+    lay = scene.layout_for(section)
+    assert lay.ray_to_index((-3.0, 5.0, 5.0), (0, 0, -1)) is None  # beside the grid
+    assert lay.ray_to_index((5.0, 5.0, 5.0), (1.0, 0.0, 0.0)) is None  # parallel to the plane
+    assert lay.ray_to_index((5.0, 5.0, 5.0), (0.0, 0.0, 1.0)) is None  # pointing away
+    assert lay.ray_to_index((np.nan, 5.0, 5.0), (0.0, 0.0, -1.0)) is None
+
+
+def test_stack_layers_sit_on_their_own_planes(stack):
+    lay = scene.layout_for(stack)
+    assert lay.layers == 3 and lay.layer_gap > 0
+    for k in range(3):
+        sets = scene.class_markers(stack, lay, k)
+        assert sum(len(m.positions) for m in sets) == int(np.sum(stack["status"][:, :, k] == 0))
+        for m in sets:
+            assert np.all(m.positions[:, 2] == lay.z(k)) and np.all(m.indices[:, 2] == k)
+        p = lay.positions(np.array([4]), np.array([3]), k)[0]
+        assert lay.ray_to_index(p + [0.5, -0.5, 3.0], (-0.5, 0.5, -3.0), layer=k) == (4, 3, k)
+
+
+def test_boundary_points_are_unattainable_neighbours_with_their_limit(section):
+    lay = scene.layout_for(section)
+    pos, colors, groups = scene.boundary_points(section, lay)
+    assert len(pos) == len(colors) == len(groups) > 0
+    dx, dy = lay.spacing
+    ii = np.rint(pos[:, 0] / dx).astype(int)
+    jj = np.rint(pos[:, 1] / dy).astype(int)
+    st = section["status"]
+    names = section.states + section.controls
+    for i, j, g, c in zip(ii, jj, groups, colors):
+        assert st[i, j] != 0 and section["limit"][i, j] >= 0
+        nb = [st[a, b] for a, b in ((i - 1, j), (i + 1, j), (i, j - 1), (i, j + 1))
+              if 0 <= a < st.shape[0] and 0 <= b < st.shape[1]]
+        assert 0 in nb
+        assert g == scene.limit_group(names[section["limit"][i, j]])
+        assert tuple(c) == scene.LIMIT_COLORS[g]
+    assert "rudder" in groups  # f16-sl alpha x beta: the sideslip edges are rudder-limited
+
+
+@pytest.mark.parametrize("shape", sorted(set(scene.CLASS_SHAPES.values()) | {"ring"}))
+def test_marker_meshes_fit_the_unit_circle(shape):
+    v, f = scene.marker_mesh(shape)
+    assert v.shape[1] == 3 and f.shape[1] == 3 and f.max() < len(v) and f.min() >= 0
+    # radius <= 1 (+ rounding), so markers scaled by 0.4 x spacing never touch a neighbour
+    assert np.max(np.hypot(v[:, 0], v[:, 1])) <= 1.0 + 1e-6
+    assert np.all(v[:, 2] == 0.0)
+
+
+def test_axis_labels_carry_degrees(section):
+    labels, segs = scene.axis_ticks(section, scene.layout_for(section))
+    texts = [t for t, _, _ in labels]
+    assert "alpha (deg)" in texts and "beta (deg)" in texts
+    assert "0" in texts and "40" in texts  # alpha ticks in degrees, not radians
+    assert segs.shape[1:] == (2, 3)
+    assert scene.axis_title("omega_v") == "omega_v (deg/s)" and scene.axis_title("mach") == "mach"
+
+
+def test_status_text_names_the_limit(section):
+    st, lim = section["status"], section["limit"]
+    i, j = np.argwhere((st == 1) & (lim >= 0))[0]
+    text = scene.status_text(section, (i, j))
+    names = section.states + section.controls
+    assert text.startswith("unattainable: control saturated") and names[lim[i, j]] in text
+    i, j = np.argwhere(st == 0)[0]
+    assert scene.status_text(section, (i, j)).startswith("attainable, ")

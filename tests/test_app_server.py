@@ -1,0 +1,234 @@
+"""The explorer as a real server: an in-process ``Explorer`` (the object ``aeset-serve``
+runs) on a free port, driven through a real websocket connection speaking viser's
+protocol (app/wsclient.py) and through the session methods the GUI callbacks call."""
+import json
+import socket
+import subprocess
+import sys
+import time
+
+import numpy as np
+import pytest
+
+from aeset.app.serve import Explorer
+from aeset.app.wsclient import ViserClient
+from aeset.app import scene
+from aeset.engine.units import DEG
+
+
+def free_port() -> int:
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+@pytest.fixture(scope="module")
+def explorer(tmp_path_factory):
+    ex = Explorer(port=free_port(), cache_dir=tmp_path_factory.mktemp("cache"))
+    yield ex
+    ex.stop()
+
+
+@pytest.fixture()
+def tab(explorer):
+    """One browser tab: a websocket client and the session the server built for it."""
+    before = set(explorer.sessions)
+    client = ViserClient(explorer.url)
+    t0 = time.monotonic()
+    while not (set(explorer.sessions) - before):
+        assert time.monotonic() - t0 < 10, "the server built no session for the connection"
+        time.sleep(0.02)
+    session = explorer.sessions[max(set(explorer.sessions) - before)]
+    # let the panel and the default section arrive, so message counts taken by a test
+    # only see what that test caused
+    client.wait_for(lambda m: m["type"] == "LabelMessage")
+    settle(client)
+    yield client, session
+    session.cancel()
+    session.wait(10)
+    client.close()
+
+
+def settle(client, quiet=0.2, timeout=10.0):
+    """Wait until no message has arrived for ``quiet`` seconds."""
+    t0 = time.monotonic()
+    last = -1
+    while time.monotonic() - t0 < timeout:
+        n = client.count()
+        if n == last:
+            return
+        last = n
+        time.sleep(quiet)
+
+
+def _plotly_xy(updates):
+    fig = json.loads(updates["_plotly_json_str"])
+    tr = fig["data"][0]
+
+    def arr(v):
+        if isinstance(v, dict) and "bdata" in v:  # plotly's typed-array encoding
+            import base64
+            return np.frombuffer(base64.b64decode(v["bdata"]), dtype=np.dtype(v["dtype"]))
+        return np.asarray(v, dtype=float)
+    return arr(tr["x"]), arr(tr["y"])
+
+
+def test_a_section_loads_on_connect(tab):
+    client, s = tab
+    assert s.section is not None and len(s.section.shape) == 2
+    # the browser received the class markers (one batched mesh per class present) and labels
+    client.wait_for(lambda m: m["type"] == "BatchedMeshesMessage" and m["name"].startswith("/aeset/L0/"))
+    n_classes = len(np.unique(s.section["stability"][s.section["stability"] >= 0]))
+    time.sleep(0.2)
+    names = {m["name"] for m in client.find(lambda m: m["type"] == "BatchedMeshesMessage")}
+    assert len([n for n in names if n.startswith("/aeset/L0/")]) == n_classes
+    labels = {m["props"]["text"] for m in client.find(lambda m: m["type"] == "LabelMessage")}
+    assert any("(deg)" in t for t in labels)
+
+
+def test_click_in_the_scene_sends_that_points_spectrum(tab):
+    client, s = tab
+    sec = s.section
+    att = np.argwhere(sec["status"] == 0)
+    i, j = (int(v) for v in att[len(att) // 3])
+    p = scene.layout_for(sec).positions(np.array([i]), np.array([j]))[0]
+    uuid = s.h_spectrum._impl.uuid
+    n = client.count()
+    # an oblique ray through the marker, as a browser click from an orbited camera
+    d = np.array([0.2, 0.3, -1.0])
+    client.click_scene(p - 10 * d, d)
+    _, m = client.wait_for(lambda m: m["type"] == "GuiUpdateMessage" and m["uuid"] == uuid
+                           and "_plotly_json_str" in m["updates"], since=n)
+    x, y = _plotly_xy(m["updates"])
+    ev = sec["eigenvalues"][i, j]
+    # the figure carries the engine's stored eigenvalues through JSON; JSON floats
+    # round-trip exactly (repr), 1e-12 relative allows for a shortest-repr encoder
+    np.testing.assert_allclose(x, ev.real, rtol=1e-12, atol=0)
+    np.testing.assert_allclose(y, ev.imag, rtol=1e-12, atol=0)
+    # and these are eig(A) at that point, independently recomputed (LAPACK rounding)
+    w = np.linalg.eigvals(sec["A"][i, j])
+    assert np.max(np.min(np.abs(w[:, None] - ev[None, :]), axis=0)) < 1e-9 * max(1, np.abs(ev).max())
+    assert s.selected == (i, j)
+    assert "attainable" in s.message
+
+
+def test_bad_range_is_refused_through_the_websocket(tab):
+    client, s = tab
+    msg_uuid = s.h_msg._impl.uuid
+    client.set_value("Axis 1 start, stop", (30.0, 5.0))
+    time.sleep(0.2)  # as a browser would, after its 50 ms input throttle
+    n = client.count()
+    client.click_button("Compute / show")
+    _, m = client.wait_for(lambda m: m["type"] == "GuiUpdateMessage" and m["uuid"] == msg_uuid, since=n)
+    assert "reversed range 30 deg .. 5 deg" in m["updates"]["content"]
+    assert s.error and "\n" not in s.message and "Traceback" not in s.message
+
+
+def test_bad_choices_are_refused_in_one_line(tab):
+    _, s = tab
+    assert "reversed" in s.set_range(0, 20.0, 10.0, 40)
+    assert "beyond the explorer's limit of 100 per axis" in s.set_range(0, -10.0, 45.0, 500)
+    s.select_preset("f16-fig6a")
+    msg = s.set_range(0, -10.0, 120.0, 40)  # alpha beyond the aircraft's data
+    assert "outside" in msg and "data validity" in msg
+    assert "cannot read fixed value" in s.set_form(fixed="omega_v: zero")
+    assert "unknown preset" in s.select_preset("no-such-figure")
+    assert "outside the section" in s.click_point(999, 0)
+    for m in (msg,):
+        assert "\n" not in m
+    # and the server is still serving this tab
+    assert s.click_point(10, 10).startswith("point (10, 10)")
+
+
+def test_cached_section_shows_at_once_and_new_one_computes_in_background(tab):
+    _, s = tab
+    msg = s.set_range(0, 0.0, 30.0, 12)
+    assert msg == "computing section..." and s.busy()
+    assert s.wait(20) and s.message.startswith("computed in")
+    assert s.section.shape == (12, 40)
+    t0 = time.perf_counter()
+    s.set_range(0, 0.0, 30.0, 12)  # same spec again: from memory, no thread
+    assert time.perf_counter() - t0 < 0.5 and s.message.startswith("cached") and not s.busy()
+
+
+def test_one_tabs_computation_does_not_block_another_tabs_click(explorer, tab):
+    _, a = tab
+    other = ViserClient(explorer.url)
+    try:
+        b = explorer.wait_for_session()
+        t0 = time.monotonic()
+        while b is a:
+            b = explorer.wait_for_session()
+            assert time.monotonic() - t0 < 10
+        time.sleep(0.3)
+        a.set_form(aircraft="f16-sl")  # make sure tab A uses the quick model
+        a.wait(20)
+        assert a.set_range(0, -10.0, 45.0, 100) == "computing section..."  # ~3 s of work
+        assert a.busy()
+        t0 = time.perf_counter()
+        msg = b.click_point(20, 20)
+        dt = time.perf_counter() - t0
+        assert msg.startswith("point (20, 20)")
+        # a click is tens of ms alone; the other tab's numpy work shares the GIL: 1 s bound
+        assert dt < 1.0, f"click took {dt:.2f} s while the other tab computed"
+        assert a.busy(), "the computation should still be running (test would prove nothing)"
+        assert "a computation is running" in a.set_range(0, -10.0, 45.0, 50)
+        a.cancel()
+        assert a.wait(10) and a.message == "cancelled"
+    finally:
+        other.close()
+
+
+def test_stack_layers_and_line_through_a_point(tab):
+    _, s = tab
+    s.set_form(compute=False, aircraft="f16-sl", axis0="alpha", axis1="beta")
+    assert s.set_stack("omega_v", 0.0, 60.0, 3) == "stack axis set"
+    assert s.h_fixed.value == ""  # omega_v is on the stack axis now
+    msg = s.set_range(0, 0.0, 30.0, 12)
+    if msg.startswith("computing"):
+        assert s.wait(20)
+    assert s.section.shape == (12, 40, 3), s.message
+    assert s.set_layer(2) == "layer 2 highlighted" and s.layer == 2
+    assert s.click_point(5, 20).startswith("point (5, 20, 2)")
+    assert "hidden" in s.toggle_layer(0, False)
+    assert "no layer" in s.set_layer(7)
+    # a line along beta through the clicked point
+    s.click_point(5, 20)
+    assert s.compute_line_along("beta").startswith("computing line")
+    assert s.wait(20) and s.line is not None, s.message
+    assert s.line.axes[0].name == "beta" and s.line.shape == (121,)
+    assert dict(s.line.attrs["fixed"])["omega_v"] == pytest.approx(60 * DEG)
+
+
+def test_export_sends_files(tab):
+    client, s = tab
+    n = client.count()
+    assert s.export_h5().startswith("sent ")
+    name, size = s.last_download
+    assert name.endswith(".h5") and size > 10_000
+    _, m = client.wait_for(lambda m: m["type"] == "FileTransferStartDownload", since=n)
+    assert m["filename"] == name
+    s.click_point(20, 20)
+    assert s.export_figure("spectrum", "html").startswith("sent spectrum.html")
+    assert "no line: trim controls figure yet" in s.export_figure("line: trim controls", "html")
+
+
+def test_cli_starts_and_prints_the_url(tmp_path):
+    port = free_port()
+    p = subprocess.Popen([sys.executable, "-m", "aeset.app.serve", "--port", str(port), "--cache", str(tmp_path)],
+                         stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+    try:
+        t0 = time.monotonic()
+        line = ""
+        while "aeset explorer:" not in line:
+            line = p.stdout.readline()
+            assert line or p.poll() is None, "aeset-serve exited"
+            assert time.monotonic() - t0 < 15
+        assert time.monotonic() - t0 < 10  # opens within a few seconds
+        assert f"http://127.0.0.1:{port}" in line
+        c = ViserClient(f"http://127.0.0.1:{port}")
+        c.wait_for(lambda m: m["type"] == "BatchedMeshesMessage", timeout=10)
+        c.close()
+    finally:
+        p.terminate()
+        p.wait(10)
