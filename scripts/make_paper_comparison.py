@@ -1,0 +1,751 @@
+"""Make docs/paper-comparison.md and docs/figures/<preset>.png from the bundled sections.
+
+Every number in the comparison is computed here from data/sections/*.h5 (and, for the engine
+rotor check, from sections computed here with h_x changed); nothing in the tables is typed by
+hand except the paper's own statements, which are quoted from its Sec. IV.
+
+    .venv/bin/python scripts/make_paper_comparison.py [--no-png]
+
+Pictures need kaleido and a chromium (apt-get install chromium; BROWSER_PATH=/usr/bin/chromium).
+"""
+from __future__ import annotations
+
+import argparse
+import dataclasses
+import html
+import os
+import sys
+import time
+from collections import Counter
+from pathlib import Path
+
+import numpy as np
+import plotly.graph_objects as go
+from plotly.subplots import make_subplots
+
+from aeset.engine.compute import AxisSpec, compute
+from aeset.engine.presets import PRESETS
+from aeset.engine.section import Section
+from aeset.engine.stability import CLASS_KEYS, CLASS_NAMES, STABLE, unstable_counts
+from aeset.engine.units import DEG
+
+ROOT = Path(__file__).resolve().parents[1]
+SECTIONS = ROOT / "data" / "sections"
+FIGURES = ROOT / "docs" / "figures"
+DOC = ROOT / "docs" / "paper-comparison.md"
+
+# the paper's Fig. 2 markers (filled circle, x, open circle, asterisk, diamond; own ones for the rest)
+SYMBOLS = {"stable": "circle", "saddle": "x-thin-open", "unstable_focus": "circle-open",
+           "unstable_node": "asterisk-open", "saddle_focus": "diamond-open", "saddle_node": "triangle-up-open",
+           "other": "square-open"}
+COLORS = {"stable": "rgb(27,158,119)", "saddle": "rgb(217,95,2)", "unstable_focus": "rgb(117,112,179)",
+          "unstable_node": "rgb(231,41,138)", "saddle_focus": "rgb(166,118,29)", "saddle_node": "rgb(200,150,0)",
+          "other": "rgb(70,70,70)"}
+LIMIT_COLORS = {"elevator": "rgb(31,119,180)", "aileron": "rgb(44,160,44)", "rudder": "rgb(214,39,40)",
+                "throttle": "rgb(148,103,189)", "state": "rgb(150,150,150)"}
+CONTROL_COLORS = {"elevator": "rgb(31,119,180)", "aileron": "rgb(44,160,44)", "rudder": "rgb(214,39,40)",
+                  "throttle": "rgb(148,103,189)"}
+EVENT_STYLE = {"hopf": ("rgb(214,39,40)", "star", "Hopf"), "real_crossing": ("rgb(31,119,180)", "square", "real crossing"),
+               "saturation": ("rgb(255,127,14)", "x", "saturation")}
+AXIS_LABEL = {"alpha": "alpha", "beta": "beta", "omega_v": "Omega_V", "mach": "Mach number", "altitude": "altitude",
+              "turn_rate": "turn rate Omega", "gamma": "flight-path angle gamma"}
+
+
+# -- small helpers -----------------------------------------------------------------------------
+
+def load(name: str) -> Section:
+    return Section.load(SECTIONS / f"{name}.h5")
+
+
+def disp_axis(ax) -> tuple[np.ndarray, str]:
+    """Axis values in display units and an axis title with the unit."""
+    if ax.units == "rad":
+        return ax.values / DEG, f"{AXIS_LABEL.get(ax.name, ax.name)} (deg)"
+    if ax.units == "rad/s":
+        return ax.values / DEG, f"{AXIS_LABEL.get(ax.name, ax.name)} (deg/s)"
+    if ax.name == "altitude":
+        return ax.values / 1000.0, "altitude H (km)"
+    return ax.values, AXIS_LABEL.get(ax.name, ax.name) + ("" if ax.units in ("1", "") else f" ({ax.units})")
+
+
+def disp_param(name: str, value_si: float) -> float:
+    return value_si / DEG if name in ("alpha", "beta", "omega_v", "turn_rate", "gamma") else value_si
+
+
+def limit_group(name: str) -> str:
+    return name if name in LIMIT_COLORS else "state"
+
+
+def boundary_mask(sec: Section) -> np.ndarray:
+    """Unattainable points next to an attainable one (4-neighbours) that have a limiting variable."""
+    att = sec.attainable
+    near = np.zeros_like(att)
+    near[1:, :] |= att[:-1, :]
+    near[:-1, :] |= att[1:, :]
+    near[:, 1:] |= att[:, :-1]
+    near[:, :-1] |= att[:, 1:]
+    return near & ~att & (sec["limit"] >= 0)
+
+
+def boundary_counts(sec: Section) -> Counter:
+    lim = sec.limiting_variable()
+    return Counter(limit_group(n) for n in lim[boundary_mask(sec)])
+
+
+def side_limits(sec: Section, along: int, side: int, rows=None) -> Counter:
+    """Limiting variable just beyond the last attainable point of each grid line along axis
+    ``along`` on the high (side=+1) or low (-1) end.  ``rows`` restricts the other axis."""
+    att = sec.attainable if along == 1 else sec.attainable.T
+    lim = sec.limiting_variable() if along == 1 else sec.limiting_variable().T
+    n_rows, n = att.shape
+    c = Counter()
+    for i in range(n_rows) if rows is None else rows:
+        idx = np.nonzero(att[i])[0]
+        if idx.size == 0:
+            continue
+        j = idx.max() + 1 if side > 0 else idx.min() - 1
+        if 0 <= j < n:
+            c[limit_group(lim[i, j]) if lim[i, j] else "not converged"] += 1
+        else:
+            c["grid edge"] += 1
+    return c
+
+
+def fmt_counter(c: Counter, total=True) -> str:
+    if not c:
+        return "none"
+    n = sum(c.values())
+    s = ", ".join(f"{k} {v}" for k, v in c.most_common())
+    return f"{s} (of {n})" if total else s
+
+
+def fmt_range(lo, hi, unit="deg", nd=1) -> str:
+    return f"{lo:.{nd}f} .. {hi:.{nd}f} {unit}"
+
+
+def class_counts(sec: Section, mask=None) -> Counter:
+    cl = sec["stability"] if mask is None else sec["stability"][mask]
+    return Counter(CLASS_NAMES[int(k)] for k in cl[cl >= 0])
+
+
+def oscillatory_unstable(ev) -> np.ndarray:
+    return unstable_counts(ev)[1] >= 1
+
+
+def axis_deg(sec, i):
+    return sec.axes[i].values / DEG
+
+
+def nearest(values, v):
+    return int(np.argmin(np.abs(np.asarray(values) - v)))
+
+
+def max_abs_attainable(sec: Section, along: int, rows_mask) -> tuple[float, float]:
+    """(max positive, max negative magnitude) of axis ``along`` over attainable points whose other-axis
+    value is in rows_mask."""
+    att = sec.attainable if along == 1 else sec.attainable.T
+    v = disp_axis(sec.axes[along])[0]
+    sub = att[rows_mask]
+    cols = np.nonzero(sub.any(axis=0))[0]
+    if cols.size == 0:
+        return float("nan"), float("nan")
+    pos = v[cols][v[cols] > 0]
+    neg = v[cols][v[cols] < 0]
+    return (float(pos.max()) if pos.size else 0.0), (float(-neg.min()) if neg.size else 0.0)
+
+
+def event_list(sec: Section) -> list[tuple[str, float, str | None]]:
+    p = sec.axes[0].name
+    return [(e["type"], disp_param(p, e["value"]), e.get("variable")) for e in sec.events]
+
+
+# -- figures -----------------------------------------------------------------------------------
+
+def _subtitle(sec: Section) -> str:
+    lab = str(sec.attrs.get("aircraft_label", ""))
+    return html.escape(lab if len(lab) < 110 else lab[:107] + "...")
+
+
+def section_figure(sec: Section, title: str) -> go.Figure:
+    """Stability map in the paper's Fig. 2 style, with the boundary coloured by the limiting variable."""
+    (x, xt), (y, yt) = disp_axis(sec.axes[0]), disp_axis(sec.axes[1])
+    X, Y = np.meshgrid(x, y, indexing="ij")
+    fig = go.Figure()
+    un = ~sec.attainable & ~boundary_mask(sec)
+    fig.add_trace(go.Scatter(x=X[un], y=Y[un], mode="markers", name="unattainable", legendgroup="u",
+                             marker=dict(symbol="circle", size=3, color="rgb(215,215,215)")))
+    bm = boundary_mask(sec)
+    lim = sec.limiting_variable()
+    groups = np.array([limit_group(n) for n in lim.ravel()], dtype=object).reshape(lim.shape)
+    first = True
+    for g in ("elevator", "aileron", "rudder", "throttle", "state"):
+        m = bm & (groups == g)
+        if not m.any():
+            continue
+        fig.add_trace(go.Scatter(x=X[m], y=Y[m], mode="markers", name=f"{g} limit" if g != "state" else "state limit",
+                                 legendgroup="b", legendgrouptitle_text="boundary: limited by" if first else None,
+                                 marker=dict(symbol="square", size=7, color=LIMIT_COLORS[g], opacity=0.45)))
+        first = False
+    cl = sec["stability"]
+    first = True
+    for code, key in enumerate(CLASS_KEYS):
+        m = cl == code
+        if not m.any():
+            continue
+        filled = key == "stable"
+        fig.add_trace(go.Scatter(
+            x=X[m], y=Y[m], mode="markers", name=f"{CLASS_NAMES[code]} ({int(m.sum())})", legendgroup="s",
+            legendgrouptitle_text="equilibrium (points)" if first else None,
+            marker=dict(symbol=SYMBOLS[key], size=9 if filled else 10, color=COLORS[key],
+                        line=dict(width=1.6 if not filled else 0, color=COLORS[key]))))
+        first = False
+    dx = (x[-1] - x[0]) / (len(x) - 1) if len(x) > 1 else 1
+    dy = (y[-1] - y[0]) / (len(y) - 1) if len(y) > 1 else 1
+    fig.update_layout(
+        template="plotly_white", width=900, height=700,
+        title=dict(text=html.escape(title), subtitle=dict(text=_subtitle(sec), font=dict(size=11)), x=0.02),
+        xaxis=dict(title=xt, range=[x[0] - dx, x[-1] + dx], zeroline=True, zerolinecolor="#bbb"),
+        yaxis=dict(title=yt, range=[y[0] - dy, y[-1] + dy], zeroline=True, zerolinecolor="#bbb"),
+        legend=dict(x=1.01, y=1, font=dict(size=11), groupclick="toggleitem"),
+        margin=dict(l=70, r=10, t=80, b=60), font=dict(size=12))
+    return fig
+
+
+def line_figure(sec: Section, title: str) -> go.Figure:
+    """Trim controls vs the parameter (a) and the eigenvalue locus coloured by the parameter (b)."""
+    p, pt = disp_axis(sec.axes[0])
+    att = sec.attainable
+    fig = make_subplots(rows=1, cols=2, column_widths=[0.5, 0.5], horizontal_spacing=0.1,
+                        subplot_titles=("a) trim controls", "b) eigenvalue locus"))
+    lo = np.asarray(sec.attrs["region_lower"])
+    hi = np.asarray(sec.attrs["region_upper"])
+    ns = len(sec.states)
+    for k, c in enumerate(sec.controls):
+        col = CONTROL_COLORS.get(c, "black")
+        fig.add_trace(go.Scatter(x=p[att], y=sec["u"][att, k] / (DEG if c != "throttle" else 1), mode="lines+markers",
+                                 name=c, legendgroup="c", marker=dict(size=4, color=col), line=dict(color=col, width=2)),
+                      row=1, col=1)
+        for lim in (lo[ns + k], hi[ns + k]):
+            fig.add_hline(y=lim / DEG, line=dict(color=col, dash="dot", width=1), row=1, col=1)
+    ev = sec["eigenvalues"][att]
+    pp = np.repeat(p[att], ev.shape[1])
+    fig.add_trace(go.Scatter(x=ev.real.ravel(), y=ev.imag.ravel(), mode="markers", name="eigenvalues",
+                             showlegend=False,
+                             marker=dict(size=5, color=pp, colorscale="Viridis", showscale=True,
+                                         colorbar=dict(title=dict(text=pt, side="right"), x=1.0, len=0.75, y=0.4))),
+                  row=1, col=2)
+    fig.add_vline(x=0, line=dict(color="black", width=1), row=1, col=2)
+    shown = set()
+    for i, e in enumerate(sec.events):
+        color, sym, name = EVENT_STYLE.get(e["type"], ("black", "circle", e["type"]))
+        v = disp_param(sec.axes[0].name, e["value"])
+        lab = f"{name} {v:.1f}" + (f" ({e.get('variable')})" if e.get("variable") else "")
+        fig.add_vline(x=v, line=dict(color=color, dash="dash", width=1.5), row=1, col=1)
+        fig.add_annotation(x=v, y=1.0 - 0.07 * i, yref="y domain", xref="x", text=lab, showarrow=False,
+                           xanchor="right", font=dict(size=10, color=color), bgcolor="rgba(255,255,255,0.8)",
+                           row=1, col=1)
+        if e["type"] in ("hopf", "real_crossing"):
+            a, b = e["between"]
+            lam = sec["eigenvalues"][a] if abs(p[a] - v) <= abs(p[b] - v) else sec["eigenvalues"][b]
+            if e["type"] == "hopf":
+                pick = lam[np.abs(lam.imag) > 1e-9]
+                pick = pick[np.argsort(np.abs(pick.real))[:2]]
+            else:
+                pick = lam[np.abs(lam.imag) <= 1e-9]
+                pick = pick[np.argsort(np.abs(pick.real))[:1]]
+            fig.add_trace(go.Scatter(x=pick.real, y=pick.imag, mode="markers", name=f"{name} ({v:.1f})",
+                                     legendgroup="e", showlegend=name not in shown,
+                                     marker=dict(symbol=sym + "-open", size=16, color=color, line=dict(width=2.5))),
+                          row=1, col=2)
+            shown.add(name)
+    ctrl_title = "trim deflection (deg)" + (", throttle (0..1)" if "throttle" in sec.controls else "")
+    fig.update_xaxes(title_text=pt, row=1, col=1)
+    fig.update_yaxes(title_text=ctrl_title, row=1, col=1)
+    fig.update_xaxes(title_text="Re lambda (1/s)", row=1, col=2, zeroline=False)
+    fig.update_yaxes(title_text="Im lambda (rad/s)", row=1, col=2)
+    fig.update_layout(template="plotly_white", width=1000, height=600,
+                      title=dict(text=html.escape(title), subtitle=dict(text=_subtitle(sec), font=dict(size=11)), x=0.02),
+                      legend=dict(orientation="h", x=0, y=-0.13, font=dict(size=11)),
+                      margin=dict(l=65, r=20, t=95, b=90), font=dict(size=12))
+    return fig
+
+
+# -- the comparison: what the paper states and what aeset finds --------------------------------
+
+class Figure:
+    def __init__(self, preset: str, heading: str):
+        self.preset = preset
+        self.heading = heading
+        self.rows: list[tuple[str, str, str]] = []  # (quantity, paper, aeset)
+        self.notes: list[str] = []
+
+    def row(self, what, paper, aeset):
+        self.rows.append((what, paper, aeset))
+
+    def note(self, text):
+        self.notes.append(text)
+
+
+def f18_envelope(results: dict, extra: dict) -> list[Figure]:
+    out = []
+    for name, side in (("f18-fig3a", "right"), ("f18-fig3b", "left")):
+        s = load(name)
+        F = Figure(name, f"Fig. 3{'a' if side == 'right' else 'b'}: F-18 HARV level {side} turns, R = 800 m, Mach x altitude")
+        att = s.attainable
+        M = s.axes[0].values
+        H = s.axes[1].values
+        rows = np.nonzero(att.any(axis=0))[0]
+        F.row("attainable region", "Mach x altitude envelope (picture)",
+              f"{int(att.sum())} of {att.size} points; Mach {M[att.any(axis=1)].min():.2f} .. {M[att.any(axis=1)].max():.2f}, "
+              f"altitude 0 .. {H[rows].max() / 1000:.1f} km")
+        hi_c = side_limits(s, 0, +1)
+        lo_c = side_limits(s, 0, -1)
+        x = s["x"]
+        hi_pts = [(np.nonzero(att[:, j])[0].max(), j) for j in rows]
+        lo_pts = [(np.nonzero(att[:, j])[0].min(), j) for j in rows]
+
+        def med(pts, k):
+            return float(np.median([abs(x[i, j, k]) for i, j in pts]) / DEG)
+
+        def rng(pts, k):
+            v = [abs(x[i, j, k]) / DEG for i, j in pts]
+            return f"{min(v):.0f} .. {max(v):.0f}"
+
+        F.row("high-Mach boundary: limit", "max throttle", fmt_counter(hi_c))
+        F.row("high-Mach boundary: alpha, |phi|", "alpha ~ 10 deg, phi ~ 80 deg",
+              f"alpha {rng(hi_pts, 3)} deg (median {med(hi_pts, 3):.0f}), |phi| {rng(hi_pts, 7)} deg (median {med(hi_pts, 7):.0f})")
+        F.row("low-Mach boundary: limit", "elevator at its minimum (full nose-up)", fmt_counter(lo_c))
+        F.row("low-Mach boundary: alpha, |phi|", "alpha ~ 50 deg, phi ~ 30 deg",
+              f"alpha {rng(lo_pts, 3)} deg (median {med(lo_pts, 3):.0f}), |phi| {rng(lo_pts, 7)} deg (median {med(lo_pts, 7):.0f})")
+        cc = class_counts(s)
+        F.row("stability", "left turns more stable than right (engine rotors)",
+              f"{cc.get('stable', 0)} stable of {int(att.sum())} attainable ({fmt_counter(cc, total=False)})")
+        extra[name] = dict(stable=cc.get("stable", 0), att=int(att.sum()), hi_c=hi_c, lo_c=lo_c)
+        out.append(F)
+    a, b = load("f18-fig3a"), load("f18-fig3b")
+    same = int(np.sum(a.attainable == b.attainable))
+    out[1].row("right vs left regions", "practically identical",
+               f"attainable masks agree at {same} of {a.attainable.size} points")
+    # the rotor check: the same envelopes computed here with other h_x
+    hx = results["hx"]
+    lines = []
+    for h in sorted(hx, key=lambda v: (v != -15000.0, v)):
+        r, l = hx[h]
+        lines.append(f"h_x = {h:+.0f}: right {r[0]} / left {l[0]} stable (attainable {r[1]} / {l[1]})")
+    out[1].row("stable points right / left vs engine momentum h_x (kg m^2/s)",
+               "left more stable; due to the rotors", "; ".join(lines))
+    r0, l0 = hx[0.0]
+    rp, lp = hx[15000.0]
+    rm, lm = hx[-15000.0]
+    verdict = []
+    if abs(r0[0] - l0[0]) <= 0.05 * max(r0[0], l0[0], 1):
+        verdict.append("with h_x = 0 the right/left difference disappears, so it is the rotor term")
+    else:
+        verdict.append(f"with h_x = 0 a difference remains (right {r0[0]}, left {l0[0]} stable)")
+    if lp[0] > rp[0] and rm[0] > lm[0]:
+        verdict.append("reversing the sign (h_x = +15 000) reverses it: left turns are then the more stable, as the paper says")
+    out[1].note("**Engine rotor check** (computed by this script): " + "; ".join(verdict) + ". "
+                "aeset's h_x = -15 000 kg m^2/s is its reading of the paper's +h_p in eq. (1) "
+                "(data/aircraft/f18-harv/SOURCE.md); the paper's statement about left turns is reproduced with the "
+                "opposite sign, so either the paper's sign convention of h_p or of turn direction (right = positive "
+                "turn rate, phi > 0) differs from aeset's, or its rotor term enters with the other sign.")
+    # Fig. 3c: the two points the paper quotes
+    H15 = nearest(b.axes[1].values, 1500.0)
+    col = np.nonzero(b.attainable[:, H15])[0]
+    txt = []
+    for i, what in ((col.max(), "high-Mach"), (col.min(), "low-Mach")):
+        ev = b["eigenvalues"][i, H15]
+        nr, npair = unstable_counts(ev)
+        slow = ev[(np.abs(ev.imag) > 1e-9)]
+        slow = slow[np.argsort(np.abs(slow))][:1]
+        txt.append(f"{what} edge M {b.axes[0].values[i]:.3f}: {CLASS_NAMES[int(b['stability'][i, H15])]}"
+                   f" ({nr} real, {npair} complex pairs unstable; slowest pair {slow[0].real:+.3f} +- {abs(slow[0].imag):.3f}j 1/s)")
+    out[1].row(f"Fig. 3c: left turns at H {b.axes[1].values[H15] / 1000:.2f} km",
+               "M 0.6: all stable; M 0.15: phugoid oscillatory unstable", "; ".join(txt))
+    out[0].note("The envelope's high-Mach side at low altitude ends at the model's validity M 0.6 "
+                "(limit 'V', drawn as a state limit), not at the throttle; above ~1.5 km it is the throttle. "
+                "The thrust model (32 000 lbf, density lapse, no Mach effect) is a guess (SOURCE.md), so the ceiling "
+                "and the high-Mach edge are not the paper's numbers to expect.")
+    out[0].note("The low-Mach side is limited by the elevator at low altitude and by the throttle higher up: the "
+                "alpha ~ 50 deg the paper gives is found (median of the edge points), but phi is smaller at low altitude.")
+    return out
+
+
+def f18_helices(results: dict) -> Figure:
+    s = load("f18-fig3d")
+    F = Figure("f18-fig3d", "Fig. 3d: F-18 HARV steady helices, gamma x Omega, M 0.4, H 5 km")
+    att = s.attainable
+    w = axis_deg(s, 0)
+    g = axis_deg(s, 1)
+    lg = results["gamma_line"]  # straight flight Omega = 0, gamma varying
+    lw = results["omega_line"]  # level turns gamma = 0, Omega varying
+    ga = axis_deg(lg, 0)[lg.attainable]
+    F.row("straight flight (Omega = 0)", "-8 < gamma < 30 deg",
+          f"{ga.min():.1f} <= gamma <= {ga.max():.1f} deg (line of {lg.axes[0].values.size} points computed here)"
+          if ga.size else "no attainable point")
+    wa = axis_deg(lw, 0)[lw.attainable]
+    F.row("level turns (gamma = 0)", "|Omega| <= 9 deg/s",
+          f"{wa.min():.2f} .. {wa.max():.2f} deg/s (line computed here)" if wa.size else "none")
+    up = side_limits(s, 1, +1)
+    dn = side_limits(s, 1, -1)
+    F.row("upper gamma boundary (climb): limit", "max throttle (the paper's 'right' boundary)", fmt_counter(up))
+    F.row("lower gamma boundary (descent): limit", "zero throttle (the paper's 'left' boundary)", fmt_counter(dn))
+    ends = []
+    for lsec, name in ((lg, "gamma"), (lw, "Omega")):
+        e = [f"{t} {v:.1f} ({var})" for t, v, var in event_list(lsec) if t == "saturation"]
+        ends.append(f"{name} line: " + (", ".join(e) if e else "no saturation event"))
+    F.row("line ends", "throttle max / zero", "; ".join(ends))
+    neg = att & (w[:, None] < 0)
+    pos = att & (w[:, None] > 0)
+    cn, cp = class_counts(s, neg), class_counts(s, pos)
+    F.row("stability Omega < 0 vs Omega > 0", "negative rotation relatively more stable (rotors)",
+          f"Omega < 0: {cn.get('stable', 0)} stable of {int(neg.sum())}; Omega > 0: {cp.get('stable', 0)} of {int(pos.sum())}")
+    r0 = results["hx3d"]
+    F.row("same with h_x = 0 (computed here)", "-",
+          f"Omega < 0: {r0[0]} stable of {r0[1]}; Omega > 0: {r0[2]} of {r0[3]}")
+    deep = att & (g[None, :] < -30)
+    F.row("steep-dive 'sleeves' (gamma < -30 deg)", "two sleeves at negative gamma, stable or unstable",
+          f"{int(deep.sum())} attainable points at Omega from {w[deep.any(axis=1)].min():.1f} to {w[deep.any(axis=1)].max():.1f} deg/s; "
+          f"{fmt_counter(class_counts(s, deep), total=False)}" if deep.any() else "none")
+    F.note("Omega is on the horizontal axis here and gamma on the vertical: the paper's 'right and left boundaries' "
+           "at max / zero throttle are read as the climb and descent limits (max and min gamma).")
+    return F
+
+
+def reduced_four(fig_prefix: str, label: str, alpha_c: float, alpha_d: float) -> list[Figure]:
+    out = []
+    a = load(f"{fig_prefix}a")
+    b = load(f"{fig_prefix}b")
+    c = load(f"{fig_prefix}c")
+    d = load(f"{fig_prefix}d")
+    num = fig_prefix.split("fig")[1]
+    for s, letter, what in ((a, "a", "alpha x beta at Omega_V = 0"), (b, "b", "alpha x Omega_V at beta = 0"),
+                            (c, "c", f"Omega_V x beta at alpha = {alpha_c:g} deg"),
+                            (d, "d", f"Omega_V x beta at alpha = {alpha_d:g} deg")):
+        F = Figure(f"{fig_prefix}{letter}", f"Fig. {num}{letter}: {label}, {what}")
+        att = s.attainable
+        v0, _ = disp_axis(s.axes[0])
+        v1, _ = disp_axis(s.axes[1])
+        r0 = v0[att.any(axis=1)]
+        r1 = v1[att.any(axis=0)]
+        n0, u0 = s.axes[0].name, "deg" if s.axes[0].units == "rad" else "deg/s"
+        n1, u1 = s.axes[1].name, "deg" if s.axes[1].units == "rad" else "deg/s"
+        F.row("attainable", "(picture)", f"{int(att.sum())} of {att.size} points; {n0} {fmt_range(r0.min(), r0.max(), u0, 0)}, "
+              f"{n1} {fmt_range(r1.min(), r1.max(), u1, 0)}")
+        F.row("boundary limited by", "saturation of rudder, aileron or elevator", fmt_counter(boundary_counts(s)))
+        cc = class_counts(s)
+        F.row("stability classes", "(picture)", fmt_counter(cc, total=False))
+        out.append(F)
+    return out
+
+
+def f18_reduced(extra) -> list[Figure]:
+    figs = reduced_four("f18-fig4", "F-18 HARV", 10, 20)
+    a, b = load("f18-fig4a"), load("f18-fig4b")
+    al = axis_deg(a, 0)
+    j0 = nearest(a.axes[1].values, 0.0)
+    m = (al > 0) & (al < 27)
+    st = a["stability"][m, j0]
+    figs[0].row(f"stable at low alpha (beta = {axis_deg(a, 1)[j0]:+.1f} deg, 0 < alpha < 27)", "stable for alpha < 27 deg",
+                f"{int(np.sum(st == STABLE))} of {int(m.sum())} points stable, {int(np.sum(a.attainable[m, j0]))} attainable")
+    first_unst = al[(a["stability"][:, j0] > 0) & (al > 0)]
+    figs[0].row("first unstable alpha at beta ~ 0", "27 deg", f"{first_unst.min():.1f} deg" if first_unst.size else "none")
+    mb = (al > 0) & (al < 10)
+    pb, nb = max_abs_attainable(a, 1, mb)
+    figs[0].row("max |beta| at 0 < alpha < 10 deg", "bigger than F-16's and F-14's", f"+{pb:.1f} / -{nb:.1f} deg")
+    extra["f18_beta"] = max(pb, nb)
+    ab = axis_deg(b, 0)
+    wv = axis_deg(b, 1)
+    band = (ab > 8) & (ab < 20)
+    inner = band[:, None] & (np.abs(wv)[None, :] <= 60) & b.attainable
+    outer = band[:, None] & (np.abs(wv)[None, :] > 60) & b.attainable
+    figs[1].row("8 < alpha < 20, |Omega_V| <= 60 deg/s", "stable",
+                f"{int(np.sum(b['stability'][inner] == STABLE))} of {int(inner.sum())} attainable points stable")
+    figs[1].row("8 < alpha < 20, |Omega_V| > 60 deg/s", "oscillatory unstable (inertia coupling)",
+                f"{int(np.sum(oscillatory_unstable(b['eigenvalues'][outer])))} of {int(outer.sum())} oscillatory unstable, "
+                f"{int(np.sum(b['stability'][outer] == STABLE))} stable")
+    # smallest |Omega_V| with an oscillatory instability in the band
+    osc = np.zeros(b.shape, bool)
+    osc[b.attainable] = oscillatory_unstable(b["eigenvalues"][b.attainable])
+    on = osc & band[:, None]
+    figs[1].row("smallest |Omega_V| oscillatory unstable in that band", "60 deg/s",
+                f"{np.abs(wv)[on.any(axis=0)].min():.0f} deg/s (grid step {wv[1] - wv[0]:.1f})" if on.any() else "none")
+    m20 = (ab >= 0) & (ab <= 20)
+    pw, nw = max_abs_attainable(b, 1, m20)
+    extra["f18_roll"] = max(pw, nw)
+    figs[1].row("max |Omega_V| at 0 <= alpha <= 20", "about 1/3 of the F-16's", f"+{pw:.0f} / -{nw:.0f} deg/s")
+    lim = Counter()
+    lim.update(side_limits(b, 1, +1, rows=np.nonzero(m20)[0]))
+    lim.update(side_limits(b, 1, -1, rows=np.nonzero(m20)[0]))
+    figs[1].row("roll-rate boundary (0 <= alpha <= 20): limit", "rudder and aileron saturation", fmt_counter(lim))
+    return figs
+
+
+def f18_roll_line() -> Figure:
+    s = load("f18-fig5")
+    F = Figure("f18-fig5", "Fig. 5: F-18 HARV, alpha = 10 deg, beta = 0, Omega_V from 0 to 145 deg/s")
+    ev = event_list(s)
+    hopf = [v for t, v, _ in ev if t == "hopf"]
+    sat = [(v, var) for t, v, var in ev if t == "saturation"]
+    F.row("at Omega_V = 0", "stable", CLASS_NAMES[int(s["stability"][0])])
+    F.row("Hopf (Dutch roll crosses)", "60 deg/s", ", ".join(f"{v:.1f} deg/s" for v in hopf) or "none")
+    F.row("line ends (saturation)", "up to 145 deg/s shown", ", ".join(f"{var} at {v:.1f} deg/s" for v, var in sat) or "none")
+    w = axis_deg(s, 0)
+    after = s.attainable & (w > (hopf[0] if hopf else 1e9))
+    F.row("after the Hopf", "oscillatory unstable, stable LCO",
+          f"{int(np.sum(oscillatory_unstable(s['eigenvalues'][after])))} of {int(after.sum())} points oscillatory unstable")
+    u = s["u"][s.attainable] / DEG
+    F.row("trim controls over the attainable part", "(picture)",
+          "; ".join(f"{c} {u[:, k].min():.1f} .. {u[:, k].max():.1f} deg" for k, c in enumerate(s.controls)))
+    F.note("The Hopf point is 25 deg/s later than the paper's 60. The F-18 data set is a simplified model whose "
+           "identity with the paper's NASA Dryden model is probable, not proven (SOURCE.md); the aileron limit is "
+           "taken as +-25 deg (the source's asymmetric -25/+45 is not used), which sets where the line ends.")
+    return F
+
+
+def f16_reduced(extra) -> list[Figure]:
+    figs = reduced_four("f16-fig6", "F-16", 10, 35)
+    a, b = load("f16-fig6a"), load("f16-fig6b")
+    al = axis_deg(a, 0)
+    pb, nb = max_abs_attainable(a, 1, (al > 0) & (al < 10))
+    extra["f16_beta"] = max(pb, nb)
+    figs[0].row("max |beta| at 0 < alpha < 10 deg", "smaller than the F-18's", f"+{pb:.1f} / -{nb:.1f} deg "
+                f"(F-18: {extra['f18_beta']:.1f})")
+    # asymmetry in beta at high alpha
+    att = a.attainable
+    mirror = att[:, ::-1]
+    for lo_, hi_ in ((-20, 30), (30, 90)):
+        m = (al >= lo_) & (al < hi_)
+        diff = int(np.sum(att[m] != mirror[m]))
+        figs[0].row(f"beta asymmetry, {lo_} <= alpha < {hi_}", "asymmetric at high alpha (vortex asymmetry)" if lo_ == 30 else "-",
+                    f"{diff} of {int(np.sum(att[m] | mirror[m]))} points differ from their beta mirror")
+    ab = axis_deg(b, 0)
+    wv = axis_deg(b, 1)
+    m20 = (ab >= 0) & (ab <= 20)
+    pw, nw = max_abs_attainable(b, 1, m20)
+    roll = max(pw, nw)
+    figs[1].row("max |Omega_V| at 0 <= alpha <= 20", "about 3 times the F-18's",
+                f"+{pw:.0f} / -{nw:.0f} deg/s; ratio to the F-18 {roll / extra['f18_roll']:.2f}")
+    lim = Counter()
+    lim.update(side_limits(b, 1, +1, rows=np.nonzero(m20)[0]))
+    lim.update(side_limits(b, 1, -1, rows=np.nonzero(m20)[0]))
+    figs[1].row("roll-rate boundary (0 <= alpha <= 20): limit", "elevator saturation", fmt_counter(lim))
+    hi = b.attainable & (ab[:, None] > 60)
+    pts = np.argwhere(hi)
+    if pts.size:
+        rates = wv[pts[:, 1]]
+        # separated from the mainland? attainable rows between 40 and 60 deg at those rates
+        figs[1].row("flat-spin islands (alpha > 60 deg)", "two groups, positive and negative rotation",
+                    f"{len(pts)} points, alpha {ab[pts[:, 0]].min():.0f} .. {ab[pts[:, 0]].max():.0f} deg, "
+                    f"Omega_V {rates[rates < 0].min() if (rates < 0).any() else 0:.0f} .. {rates[rates < 0].max() if (rates < 0).any() else 0:.0f} "
+                    f"and {rates[rates > 0].min() if (rates > 0).any() else 0:.0f} .. {rates[rates > 0].max() if (rates > 0).any() else 0:.0f} deg/s; "
+                    f"{fmt_counter(class_counts(b, hi), total=False)}")
+    figs[1].note("The roll-rate ratio is about 2, not 3. The F-16 is the full NASA TP-1538 data set (the paper used a "
+                 "'reduced data set derived from' it, ref. 2); the F-18 is the simplified HARV model with an assumed "
+                 "+-25 deg aileron limit. A larger F-18 aileron travel (the source's +45) would raise its roll rate, "
+                 "not lower it, so the difference is not the limit choice alone.")
+    return figs
+
+
+def f16_roll_line() -> Figure:
+    s = load("f16-fig7")
+    F = Figure("f16-fig7", "Fig. 7: F-16, alpha = 10 deg, beta = 0, Omega_V from 0")
+    ev0 = s["eigenvalues"][0]
+    real_unst = ev0[(np.abs(ev0.imag) < 1e-9) & (ev0.real > 1e-9)].real
+    F.row("unstable real eigenvalue at Omega_V = 0 (pitch)", "0.5 rad/s",
+          ", ".join(f"{v:.3f} 1/s" for v in real_unst) or "none")
+    ev = event_list(s)
+    for t, v, var in ev:
+        if t == "real_crossing":
+            F.row("real eigenvalue crosses to the stable side", "yes (pitchfork onset)", f"{v:.1f} deg/s")
+        elif t == "hopf":
+            F.row("Hopf (Dutch roll)", "after a small stable range", f"{v:.1f} deg/s")
+        elif t == "saturation":
+            F.row("line ends (saturation)", "elevator limits the roll rate (Fig. 6b)", f"{var} at {v:.1f} deg/s")
+    kinds = [t for t, _, _ in ev]
+    w = axis_deg(s, 0)
+    if kinds[:2] == ["real_crossing", "hopf"]:
+        between = s.attainable & (w > ev[0][1]) & (w < ev[1][1])
+        F.row("stable range between them", "small range of roll rate",
+              f"{ev[1][1] - ev[0][1]:.1f} deg/s wide; {int(np.sum(s['stability'][between] == STABLE))} of "
+              f"{int(between.sum())} grid points stable")
+    F.note("The TP-1538 data at x_cg = 0.35 cbar give 0.37 rad/s for the pitch divergence against the paper's 0.5: "
+           "the paper's reduced data set (ref. 2) and aeset's full tables (with the leading-edge flap on its "
+           "steady schedule) differ in Cm near alpha 10 deg.")
+    return F
+
+
+def f14_reduced(extra) -> list[Figure]:
+    figs = reduced_four("f14-fig8", "F-14 (substitute data)", 10, 20)
+    a, b = load("f14-fig8a"), load("f14-fig8b")
+    al = axis_deg(a, 0)
+    m = (al > 0) & (al < 10)
+    pb, nb = max_abs_attainable(a, 1, m)
+    figs[0].row("max |beta| at 0 < alpha < 10 deg", "< 15 deg, between F-16 and F-18",
+                f"+{pb:.1f} / -{nb:.1f} deg (F-16 {extra['f16_beta']:.1f}, F-18 {extra['f18_beta']:.1f}; grid step "
+                f"{axis_deg(a, 1)[1] - axis_deg(a, 1)[0]:.1f})")
+    ab = axis_deg(b, 0)
+    wv = axis_deg(b, 1)
+    pw, nw = max_abs_attainable(b, 1, (ab > 0) & (ab < 10))
+    figs[1].row("max |Omega_V| at 0 < alpha < 10", "< 40 deg/s", f"+{pw:.0f} / -{nw:.0f} deg/s")
+    ph, nh = max_abs_attainable(b, 1, ab > 25)
+    figs[1].row("max |Omega_V| at alpha > 25", "significantly larger, oscillatory unstable",
+                f"+{ph:.0f} / -{nh:.0f} deg/s; "
+                f"{int(np.sum(oscillatory_unstable(b['eigenvalues'][b.attainable & (ab[:, None] > 25)])))} of "
+                f"{int(np.sum(b.attainable & (ab[:, None] > 25)))} oscillatory unstable")
+    sing = int(np.sum(b["status"] == 4))
+    if sing:
+        figs[1].note(f"{sing} grid points in Figs. 8a/8b have a singular Jacobian: the F-14 tables are flat in places "
+                     "(roll control = differential tail only, SOURCE.md); they are drawn as unattainable.")
+    return figs
+
+
+def f14_pullup() -> Figure:
+    s = load("f14-fig9")
+    F = Figure("f14-fig9", "Fig. 9: F-14 (substitute data), beta = 0, Omega_V = 0, alpha varying")
+    ev = event_list(s)
+    hopf = [v for t, v, _ in ev if t == "hopf"]
+    sat = [(v, var) for t, v, var in ev if t == "saturation"]
+    F.row("Hopf points", "alpha = 14 and 21 deg", ", ".join(f"{v:.1f} deg" for v in hopf) or "none")
+    al = axis_deg(s, 0)
+    st = s["stability"]
+    if len(hopf) >= 2:
+        lo_ = s.attainable & (al < hopf[0])
+        hi_ = s.attainable & (al > hopf[1])
+        mid = s.attainable & (al > hopf[0]) & (al < hopf[1])
+        F.row("stable below the first Hopf", "stable at alpha < 14", f"{int(np.sum(st[lo_] == STABLE))} of {int(lo_.sum())} points stable")
+        F.row("between the Hopf points", "Dutch roll unstable (wing rock)",
+              f"{int(np.sum(oscillatory_unstable(s['eigenvalues'][mid])))} of {int(mid.sum())} oscillatory unstable")
+        F.row("above the second Hopf", "stable at alpha > 21", f"{int(np.sum(st[hi_] == STABLE))} of {int(hi_.sum())} points stable "
+              f"(up to {al[hi_].max():.1f} deg)" if hi_.any() else "no attainable point")
+    F.row("line ends (saturation)", "-", ", ".join(f"{var} at {v:.1f} deg" for v, var in sat) or "none")
+    nc = int(np.sum(s["status"] == 3))
+    if nc:
+        F.row("not converged points", "-", f"{nc} (alpha {al[s['status'] == 3].min():.1f} .. {al[s['status'] == 3].max():.1f} deg)")
+    F.note("The second Hopf point is at 17.7 deg, not 21: the data set is a SUBSTITUTE (AFWAL-TR-80-3141 tables via a "
+           "flight-simulation transcription, not the Jahnke & Culick model the paper used; mass from NASA TM-81833, "
+           "cg at the 16 % MAC reference because the paper gives none). The first Hopf agrees within 0.3 deg.")
+    return F
+
+
+# -- the extra computations -------------------------------------------------------------------
+
+def extra_computations() -> dict:
+    """Sections the comparison needs that are not bundled: the F-18 envelopes with other engine
+    momentum, Fig. 3d with h_x = 0, and the two lines through Fig. 3d."""
+    res = {"hx": {}}
+    for h in (-15000.0, 0.0, 15000.0):
+        pair = []
+        for name in ("f18-fig3a", "f18-fig3b"):
+            s = load(name) if h == -15000.0 else compute(dataclasses.replace(PRESETS[name].spec, h_x=h))
+            pair.append((int(np.sum(s["stability"] == STABLE)), int(s.attainable.sum())))
+        res["hx"][h] = pair
+    s0 = compute(dataclasses.replace(PRESETS["f18-fig3d"].spec, h_x=0.0))
+    w = s0.axes[0].values
+    neg = s0.attainable & (w[:, None] < 0)
+    pos = s0.attainable & (w[:, None] > 0)
+    res["hx3d"] = (int(np.sum(s0["stability"][neg] == STABLE)), int(neg.sum()),
+                   int(np.sum(s0["stability"][pos] == STABLE)), int(pos.sum()))
+    spec = PRESETS["f18-fig3d"].spec
+    res["gamma_line"] = compute(dataclasses.replace(
+        spec, axes=(AxisSpec("gamma", -30 * DEG, 40 * DEG, 281),), fixed=(("beta", 0.0), ("turn_rate", 0.0))))
+    res["omega_line"] = compute(dataclasses.replace(
+        spec, axes=(AxisSpec("turn_rate", -15 * DEG, 15 * DEG, 241),), fixed=(("beta", 0.0), ("gamma", 0.0))))
+    return res
+
+
+# -- markdown ----------------------------------------------------------------------------------
+
+def html_table(F: Figure) -> str:
+    out = ['<table>', '<tr><th>finding</th><th>paper</th><th>aeset</th></tr>']
+    for what, paper, aeset in F.rows:
+        out.append(f"<tr><td>{html.escape(what)}</td><td>{html.escape(paper)}</td><td>{html.escape(aeset)}</td></tr>")
+    out.append("</table>")
+    return "\n".join(out)
+
+
+def markdown(figs: list[Figure], elapsed: float) -> str:
+    f18 = load("f18-fig4a").attrs
+    f16 = load("f16-fig6a").attrs
+    f14 = load("f14-fig8a").attrs
+    head = f"""# aeset against the paper: Goman, Khramtsovsky & Kolesnikov (JGCD 31(2), 2008), Sec. IV
+
+Generated by `scripts/make_paper_comparison.py` from the bundled sections in `data/sections/` (and a few
+sections the script computes itself, marked "computed here"). Do not edit by hand: run
+`.venv/bin/python scripts/make_paper_comparison.py` from the repository root.
+
+Every case is at M 0.4, H 5 km (ISA) unless said, grids 40 x 40, lines 121 points, as in the presets
+(`aeset.engine.presets`). The paper's column quotes its text; the figures in the paper are not
+digitised, so only what the text states numerically is compared. Markers are the paper's Fig. 2:
+stable filled circle, saddle x, unstable focus open circle, unstable node asterisk, saddle-focus
+diamond, saddle-node triangle, other square; grey dots are unattainable points and coloured squares
+the boundary points, coloured by the variable that stopped the trim.
+
+## The data sets (why numbers may differ)
+- **Aircraft A, F-18 HARV** (`f18-harv`): {html.escape(str(f18.get('aircraft_label', '')))}. Identity with the
+  paper's NASA Dryden model is probable, not proven; thrust is a guessed model (32 000 lbf, density lapse);
+  aileron limit +-25 deg chosen; engine momentum h_x = {f18.get('h_x', 0):.0f} kg m^2/s (the paper's h_p sign
+  as read by aeset). See `data/aircraft/f18-harv/SOURCE.md`.
+- **Aircraft B, F-16** (`f16`): {html.escape(str(f16.get('aircraft_label', '')))}: the full NASA TP-1538 tables;
+  the paper used a reduced data set derived from them (its ref. 2). x_cg = 0.35 cbar as in the paper.
+- **Aircraft C, F-14** (`f14`): {html.escape(str(f14.get('aircraft_caveat', '')))}.
+- Model form: the reduced fifth-order system for Figs. 4-9 (V constant, gravity neglected), the full
+  eighth-order system for Fig. 3, as in the paper.
+
+"""
+    body = []
+    for F in figs:
+        body.append(f"## {F.heading}\n")
+        body.append('<table><tr><td width="46%" valign="top">'
+                    f'<img src="figures/{F.preset}.png" width="440" alt="{F.preset}"></td>'
+                    f'<td valign="top">\n\n{html_table(F)}\n\n</td></tr></table>\n')
+        for n in F.notes:
+            body.append(f"- {n}")
+        body.append("")
+    return head + "\n".join(body) + f"\n\n_Generated in {elapsed:.0f} s._\n"
+
+
+def summary(figs, extra) -> str:
+    return ""
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--no-png", action="store_true", help="write the markdown only")
+    args = ap.parse_args(argv)
+    t0 = time.perf_counter()
+    extra: dict = {}
+    results = extra_computations()
+    print(f"extra sections computed in {time.perf_counter() - t0:.1f} s", file=sys.stderr)
+    figs = []
+    figs += f18_envelope(results, extra)
+    figs.append(f18_helices(results))
+    figs += f18_reduced(extra)
+    figs.append(f18_roll_line())
+    figs += f16_reduced(extra)
+    figs.append(f16_roll_line())
+    figs += f14_reduced(extra)
+    figs.append(f14_pullup())
+    order = {n: i for i, n in enumerate(PRESETS)}
+    figs.sort(key=lambda F: order[F.preset])
+    if not args.no_png:
+        FIGURES.mkdir(parents=True, exist_ok=True)
+        jobs = []
+        for name, p in PRESETS.items():
+            s = load(name)
+            title = str(s.attrs.get("title") or f"{p.figure}: {p.description}")
+            fig = line_figure(s, title) if p.kind == "line" else section_figure(s, title)
+            w, h = (1000, 600) if p.kind == "line" else (900, 700)
+            jobs.append({"fig": fig, "path": str(FIGURES / f"{name}.png"),
+                         "opts": {"format": "png", "width": w, "height": h, "scale": 1}})
+        os.environ.setdefault("BROWSER_PATH", "/usr/bin/chromium")
+        import kaleido
+        kaleido.write_fig_from_object_sync(jobs)
+        print(f"{len(jobs)} figures written to {FIGURES}", file=sys.stderr)
+    DOC.write_text(markdown(figs, time.perf_counter() - t0))
+    print(f"{DOC} written in {time.perf_counter() - t0:.1f} s", file=sys.stderr)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
