@@ -3,7 +3,7 @@
 Algorithm (2-D; a line is the 1-D case):
 1. Start: the grid point nearest the centre is trimmed from a default guess with the
    paper's start options (limited steps, more iterations).
-2. Flood: in waves, every unsolved point next to a converged point is seeded from that
+2. Flood: in waves, every unsolved point next to (or diagonal to) a converged point is seeded from that
    neighbour's solution; a whole wave is one batched Newton solve.  Converged points
    outside X or U (a saturated control) seed their neighbours too, so the flood crosses
    saturated bands and reaches regions beyond them.  A point that fails from one
@@ -306,26 +306,35 @@ class _Progress:
             self.callback(min(1.0, done / self.total), message)
 
 
-def _neighbours(shape):
-    """For each axis direction, (offset in flat index, validity mask)."""
+def _neighbours(shape, axes=None):
+    """Neighbour directions within the given axes (all by default): (flat offset, validity mask,
+    is_face).  Face neighbours (one axis) come first, then diagonals (the corners of the 3 x 3
+    block): with diagonals the flood reaches a point in Chebyshev rather than Manhattan
+    distance, so a 40 x 40 section fills in about half as many waves."""
+    import itertools
+
     P = math.prod(shape)
+    axes = tuple(range(len(shape))) if axes is None else tuple(axes)
     grid_idx = np.unravel_index(np.arange(P), shape)
     strides = [math.prod(shape[d + 1:]) for d in range(len(shape))]
     out = []
-    for d in range(len(shape)):
-        for s in (-1, 1):
-            ok = (grid_idx[d] + s >= 0) & (grid_idx[d] + s < shape[d])
-            out.append((s * strides[d], ok))
+    for steps in itertools.product((-1, 0, 1), repeat=len(axes)):
+        if not any(steps):
+            continue
+        off = 0
+        ok = np.ones(P, dtype=bool)
+        for d, s_ in zip(axes, steps):
+            off += s_ * strides[d]
+            ok &= (grid_idx[d] + s_ >= 0) & (grid_idx[d] + s_ < shape[d])
+        out.append((off, ok, sum(map(abs, steps)) == 1))
+    out.sort(key=lambda t: not t[2])
     return out
 
 
 def _flood(grid: _Grid, st: _State, points: np.ndarray, options: TrimOptions, progress, done_before: int,
            axes_for_neighbours: tuple[int, ...] | None = None):
     """Continuation over the points (flat indices of one section or slice) from converged points."""
-    shape = grid.shape
-    nbrs = _neighbours(shape)
-    if axes_for_neighbours is not None:
-        nbrs = [nb for j, nb in enumerate(nbrs) if j // 2 in axes_for_neighbours]
+    nbrs = _neighbours(grid.shape, axes_for_neighbours)
     member = np.zeros(grid.P, dtype=bool)
     member[points] = True
     tried = np.zeros((grid.P, len(nbrs)), dtype=bool)
@@ -337,12 +346,13 @@ def _flood(grid: _Grid, st: _State, points: np.ndarray, options: TrimOptions, pr
             break
         chosen = np.full(free_idx.size, -1)
         best = np.full(free_idx.size, -1)
-        for j, (off, ok) in enumerate(nbrs):
+        for j, (off, ok, face) in enumerate(nbrs):
             valid = ok[free_idx] & ~tried[free_idx, j]
             nb = np.where(valid, free_idx + off, 0)
             good = valid & member[nb] & st.converged[nb]
-            # prefer an attainable neighbour over a converged-but-saturated one
-            rank = np.where(good, np.where(st.status[nb] == ATTAINABLE, 2, 1), 0)
+            # prefer an attainable neighbour over a converged-but-saturated one, a face
+            # neighbour over a diagonal one
+            rank = np.where(good, np.where(st.status[nb] == ATTAINABLE, 3, 1) + face, 0)
             better = rank > best
             chosen = np.where(better & good, j, chosen)
             best = np.maximum(best, rank)
