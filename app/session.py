@@ -487,7 +487,9 @@ class Session:
         for h in self._scene_handles:
             h.remove()
         self._scene_handles = []
-        self._pick_handle = None
+        if self._pick_handle is not None:
+            self._pick_handle.remove()
+            self._pick_handle = None
         with self.client.atomic():
             layers = range(lay.layers)
             for k in layers:
@@ -555,7 +557,6 @@ class Session:
         self._pick_handle = self.client.scene.add_batched_meshes_simple(
             "/aeset/pick", v, f, np.array([[1.0, 0, 0, 0]]), pos, batched_scales=np.array([1.5 * lay.marker_radius]),
             batched_colors=(0, 0, 0), lod="off", side="double", cast_shadow=False, receive_shadow=False)
-        self._scene_handles.append(self._pick_handle)
 
     # -- clicking -----------------------------------------------------------------------
     def _on_scene_click(self, event):
