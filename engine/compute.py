@@ -391,7 +391,7 @@ def _fill(grid: _Grid, st: _State, points: np.ndarray, sub_shape_axes, options: 
     # multi-start on a coarse sub-grid of these points
     sub = np.array(sorted(set(points[_coarse_local(points, grid.shape, sub_shape_axes)])))
     if sub.size:
-        r = grid.solve(sub, None, start_opts)
+        r = grid.solve(sub, None, options.for_multistart())
         newly = r["converged"] & ~st.converged[sub]
         if np.any(newly):
             st.store(sub[newly], {k: v[newly] for k, v in r.items()})

@@ -51,6 +51,12 @@ class TrimOptions:
         """The paper's start-point options: limited steps and more iterations."""
         return replace(self, max_step=min(self.max_step, 0.05), max_iterations=max(self.max_iterations, 300))
 
+    def for_multistart(self) -> "TrimOptions":
+        """Coarse multi-start from default guesses: limited steps, a bounded number of iterations
+        (an island's points converge in tens of iterations; a guess that has not converged by
+        then is left to the continuation)."""
+        return replace(self, max_step=min(self.max_step, 0.1), max_iterations=max(self.max_iterations, 80))
+
     def as_dict(self) -> dict:
         return {k: getattr(self, k) for k in self.__dataclass_fields__}
 
