@@ -117,8 +117,8 @@ class Explorer:
     def _connect(self, client: viser.ClientHandle) -> None:
         try:
             session = Session(self, client)
-            self.sessions[client.client_id] = session
             session.show(self.default_section, self.default_source)
+            self.sessions[client.client_id] = session  # listed once its first section is shown
         except Exception:  # noqa: BLE001 - one tab's failure must not take the server down
             log.exception("could not build the panel for client %s", client.client_id)
 
