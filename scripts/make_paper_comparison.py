@@ -128,6 +128,10 @@ def class_counts(sec: Section, mask=None) -> Counter:
     return Counter(CLASS_NAMES[int(k)] for k in cl[cl >= 0])
 
 
+def class_name_of(code) -> str:
+    return "unattainable" if int(code) < 0 else CLASS_NAMES[int(code)]
+
+
 def oscillatory_unstable(ev) -> np.ndarray:
     return unstable_counts(ev)[1] >= 1
 
@@ -152,6 +156,22 @@ def max_abs_attainable(sec: Section, along: int, rows_mask) -> tuple[float, floa
     pos = v[cols][v[cols] > 0]
     neg = v[cols][v[cols] < 0]
     return (float(pos.max()) if pos.size else 0.0), (float(-neg.min()) if neg.size else 0.0)
+
+
+def line_ends(sec: Section) -> str:
+    """What stops a line at its low and high end: the limiting variable and side just beyond."""
+    att = sec.attainable
+    idx = np.nonzero(att)[0]
+    lim = sec.limiting_variable()
+    v, _ = disp_axis(sec.axes[0])
+    out = []
+    for j, end in ((idx.min() - 1, "low"), (idx.max() + 1, "high")):
+        if 0 <= j < att.size and lim[j]:
+            side = {1: "max", -1: "min"}.get(int(sec["limit_side"][j]), "")
+            out.append(f"{end} {lim[j]} {side}".strip())
+        else:
+            out.append(f"{end} grid edge")
+    return ", ".join(out)
 
 
 def event_list(sec: Section) -> list[tuple[str, float, str | None]]:
@@ -276,11 +296,12 @@ class Figure:
     def __init__(self, preset: str, heading: str):
         self.preset = preset
         self.heading = heading
-        self.rows: list[tuple[str, str, str]] = []  # (quantity, paper, aeset)
+        self.rows: list[tuple[str, str, str, bool | None]] = []  # (quantity, paper, aeset, agrees)
         self.notes: list[str] = []
 
-    def row(self, what, paper, aeset):
-        self.rows.append((what, paper, aeset))
+    def row(self, what, paper, aeset, agrees: bool | None = None):
+        """``agrees``: True / False when the paper's statement can be checked, None otherwise."""
+        self.rows.append((what, paper, aeset, None if agrees is None else bool(agrees)))
 
     def note(self, text):
         self.notes.append(text)
@@ -311,32 +332,38 @@ def f18_envelope(results: dict, extra: dict) -> list[Figure]:
             v = [abs(x[i, j, k]) / DEG for i, j in pts]
             return f"{min(v):.0f} .. {max(v):.0f}"
 
-        F.row("high-Mach boundary: limit", "max throttle", fmt_counter(hi_c))
+        F.row("high-Mach boundary: limit", "max throttle", fmt_counter(hi_c), hi_c.most_common(1)[0][0] == "throttle")
         F.row("high-Mach boundary: alpha, |phi|", "alpha ~ 10 deg, phi ~ 80 deg",
-              f"alpha {rng(hi_pts, 3)} deg (median {med(hi_pts, 3):.0f}), |phi| {rng(hi_pts, 7)} deg (median {med(hi_pts, 7):.0f})")
-        F.row("low-Mach boundary: limit", "elevator at its minimum (full nose-up)", fmt_counter(lo_c))
+              f"alpha {rng(hi_pts, 3)} deg (median {med(hi_pts, 3):.0f}), |phi| {rng(hi_pts, 7)} deg (median {med(hi_pts, 7):.0f})",
+              abs(med(hi_pts, 3) - 10) <= 5 and abs(med(hi_pts, 7) - 80) <= 10)
+        F.row("low-Mach boundary: limit", "elevator at its minimum (full nose-up)", fmt_counter(lo_c),
+              lo_c.most_common(1)[0][0] == "elevator" and lo_c["elevator"] > lo_c["throttle"])
         F.row("low-Mach boundary: alpha, |phi|", "alpha ~ 50 deg, phi ~ 30 deg",
-              f"alpha {rng(lo_pts, 3)} deg (median {med(lo_pts, 3):.0f}), |phi| {rng(lo_pts, 7)} deg (median {med(lo_pts, 7):.0f})")
+              f"alpha {rng(lo_pts, 3)} deg (median {med(lo_pts, 3):.0f}), |phi| {rng(lo_pts, 7)} deg (median {med(lo_pts, 7):.0f})",
+              abs(med(lo_pts, 3) - 50) <= 5 and abs(med(lo_pts, 7) - 30) <= 10)
         cc = class_counts(s)
-        F.row("stability", "left turns more stable than right (engine rotors)",
+        F.row("stability", "(picture)",
               f"{cc.get('stable', 0)} stable of {int(att.sum())} attainable ({fmt_counter(cc, total=False)})")
         extra[name] = dict(stable=cc.get("stable", 0), att=int(att.sum()), hi_c=hi_c, lo_c=lo_c)
         out.append(F)
     a, b = load("f18-fig3a"), load("f18-fig3b")
     same = int(np.sum(a.attainable == b.attainable))
     out[1].row("right vs left regions", "practically identical",
-               f"attainable masks agree at {same} of {a.attainable.size} points")
+               f"attainable masks agree at {same} of {a.attainable.size} points", same >= 0.98 * a.attainable.size)
     # the rotor check: the same envelopes computed here with other h_x
     hx = results["hx"]
     lines = []
     for h in sorted(hx, key=lambda v: (v != -15000.0, v)):
         r, l = hx[h]
         lines.append(f"h_x = {h:+.0f}: right {r[0]} / left {l[0]} stable (attainable {r[1]} / {l[1]})")
-    out[1].row("stable points right / left vs engine momentum h_x (kg m^2/s)",
-               "left more stable; due to the rotors", "; ".join(lines))
     r0, l0 = hx[0.0]
     rp, lp = hx[15000.0]
     rm, lm = hx[-15000.0]
+    out[1].row("left turns more stable than right", "yes, due to the engine rotors",
+               f"right {rm[0]} / left {lm[0]} stable points (h_x = -15 000 kg m^2/s)", lm[0] > rm[0])
+    out[1].row("stable points right / left vs engine momentum h_x (kg m^2/s), computed here",
+               "the difference is due to the rotors", "; ".join(lines),
+               abs(r0[0] - l0[0]) <= 0.05 * max(r0[0], l0[0], 1))
     verdict = []
     if abs(r0[0] - l0[0]) <= 0.05 * max(r0[0], l0[0], 1):
         verdict.append("with h_x = 0 the right/left difference disappears, so it is the rotor term")
@@ -345,23 +372,42 @@ def f18_envelope(results: dict, extra: dict) -> list[Figure]:
     if lp[0] > rp[0] and rm[0] > lm[0]:
         verdict.append("reversing the sign (h_x = +15 000) reverses it: left turns are then the more stable, as the paper says")
     out[1].note("**Engine rotor check** (computed by this script): " + "; ".join(verdict) + ". "
-                "aeset's h_x = -15 000 kg m^2/s is its reading of the paper's +h_p in eq. (1) "
-                "(data/aircraft/f18-harv/SOURCE.md); the paper's statement about left turns is reproduced with the "
-                "opposite sign, so either the paper's sign convention of h_p or of turn direction (right = positive "
-                "turn rate, phi > 0) differs from aeset's, or its rotor term enters with the other sign.")
+                "aeset's h_x = -15 000 kg m^2/s is the literal reading of the paper's eq. (1) (+h_p r in the pitch "
+                "moment; aeset's I w' = M - w x (I w + h) gives -h_x r), see data/aircraft/f18-harv/SOURCE.md. "
+                "With h_x = +15 000 (the Stevens & Lewis form -h r with a positive rotor momentum) the paper's "
+                "three rotor statements all hold: left turns more stable (Fig. 3b), the Fig. 3c pair (fast edge "
+                "stable, slow edge with an oscillatory unstable phugoid) and, in Fig. 3d, negative rotation the more "
+                "stable. So the rotor explains the whole right/left difference, and the paper's computations behave "
+                "as if the rotor term had the opposite sign of its printed eq. (1) (or its right/left convention is the "
+                "opposite of aeset's: right = positive turn rate, phi > 0).")
     # Fig. 3c: the two points the paper quotes
     H15 = nearest(b.axes[1].values, 1500.0)
     col = np.nonzero(b.attainable[:, H15])[0]
     txt = []
+    cls3c = []
     for i, what in ((col.max(), "high-Mach"), (col.min(), "low-Mach")):
         ev = b["eigenvalues"][i, H15]
-        nr, npair = unstable_counts(ev)
-        slow = ev[(np.abs(ev.imag) > 1e-9)]
-        slow = slow[np.argsort(np.abs(slow))][:1]
-        txt.append(f"{what} edge M {b.axes[0].values[i]:.3f}: {CLASS_NAMES[int(b['stability'][i, H15])]}"
-                   f" ({nr} real, {npair} complex pairs unstable; slowest pair {slow[0].real:+.3f} +- {abs(slow[0].imag):.3f}j 1/s)")
-    out[1].row(f"Fig. 3c: left turns at H {b.axes[1].values[H15] / 1000:.2f} km",
-               "M 0.6: all stable; M 0.15: phugoid oscillatory unstable", "; ".join(txt))
+        unst = ev[(ev.real > 1e-9) & (ev.imag >= 0)]
+        cls3c.append(int(b["stability"][i, H15]))
+        txt.append(f"{what} edge M {b.axes[0].values[i]:.3f}: {CLASS_NAMES[cls3c[-1]]}"
+                   + (f" (unstable: {', '.join(f'{z.real:.3f}' + (f' +- {z.imag:.3f}j' if z.imag > 1e-9 else '') for z in unst)} 1/s)"
+                      if unst.size else ""))
+    lo_ev = b["eigenvalues"][col.min(), H15]
+    lo_osc = bool(np.any((lo_ev.real > 1e-9) & (np.abs(lo_ev.imag) > 1e-9)))
+    out[1].row(f"Fig. 3c: left turns at H {b.axes[1].values[H15] / 1000:.2f} km, the envelope's two Mach edges",
+               "M 0.6: all stable; M 0.15: phugoid oscillatory unstable", "; ".join(txt),
+               cls3c[0] == STABLE and lo_osc)
+    hx_sections = results.get("hx_sections", {})
+    if 15000.0 in hx_sections:
+        bb = hx_sections[15000.0]
+        t2 = []
+        for i, what in ((col.max(), "high-Mach"), (col.min(), "low-Mach")):
+            ev = bb["eigenvalues"][i, H15]
+            unst = ev[(ev.real > 1e-9) & (ev.imag >= 0)]
+            t2.append(f"{what}: {class_name_of(bb['stability'][i, H15])}"
+                      + (f" (unstable: {', '.join(f'{z.real:.3f}' + (f' +- {z.imag:.3f}j' if z.imag > 1e-9 else '') for z in unst)} 1/s)"
+                         if unst.size else ""))
+        out[1].row("Fig. 3c with h_x = +15 000 (computed here)", "as above", "; ".join(t2))
     out[0].note("The envelope's high-Mach side at low altitude ends at the model's validity M 0.6 "
                 "(limit 'V', drawn as a state limit), not at the throttle; above ~1.5 km it is the throttle. "
                 "The thrust model (32 000 lbf, density lapse, no Mach effect) is a guess (SOURCE.md), so the ceiling "
@@ -381,28 +427,28 @@ def f18_helices(results: dict) -> Figure:
     lw = results["omega_line"]  # level turns gamma = 0, Omega varying
     ga = axis_deg(lg, 0)[lg.attainable]
     F.row("straight flight (Omega = 0)", "-8 < gamma < 30 deg",
-          f"{ga.min():.1f} <= gamma <= {ga.max():.1f} deg (line of {lg.axes[0].values.size} points computed here)"
-          if ga.size else "no attainable point")
+          f"{ga.min():.1f} <= gamma <= {ga.max():.1f} deg (line of {lg.axes[0].values.size} points computed here); "
+          f"ends: {line_ends(lg)}" if ga.size else "no attainable point",
+          ga.size and abs(ga.min() + 8) <= 1.5 and abs(ga.max() - 30) <= 3)
     wa = axis_deg(lw, 0)[lw.attainable]
     F.row("level turns (gamma = 0)", "|Omega| <= 9 deg/s",
-          f"{wa.min():.2f} .. {wa.max():.2f} deg/s (line computed here)" if wa.size else "none")
+          f"{wa.min():.2f} .. {wa.max():.2f} deg/s (line computed here); ends: {line_ends(lw)}" if wa.size else "none",
+          wa.size and abs(max(-wa.min(), wa.max()) - 9) <= 1)
     up = side_limits(s, 1, +1)
     dn = side_limits(s, 1, -1)
-    F.row("upper gamma boundary (climb): limit", "max throttle (the paper's 'right' boundary)", fmt_counter(up))
-    F.row("lower gamma boundary (descent): limit", "zero throttle (the paper's 'left' boundary)", fmt_counter(dn))
-    ends = []
-    for lsec, name in ((lg, "gamma"), (lw, "Omega")):
-        e = [f"{t} {v:.1f} ({var})" for t, v, var in event_list(lsec) if t == "saturation"]
-        ends.append(f"{name} line: " + (", ".join(e) if e else "no saturation event"))
-    F.row("line ends", "throttle max / zero", "; ".join(ends))
+    F.row("upper gamma boundary (climb): limit", "max throttle (the paper's 'right' boundary)", fmt_counter(up),
+          up.most_common(1)[0][0] == "throttle")
+    F.row("lower gamma boundary (descent): limit", "zero throttle (the paper's 'left' boundary)", fmt_counter(dn),
+          dn.most_common(1)[0][0] == "throttle")
     neg = att & (w[:, None] < 0)
     pos = att & (w[:, None] > 0)
     cn, cp = class_counts(s, neg), class_counts(s, pos)
     F.row("stability Omega < 0 vs Omega > 0", "negative rotation relatively more stable (rotors)",
-          f"Omega < 0: {cn.get('stable', 0)} stable of {int(neg.sum())}; Omega > 0: {cp.get('stable', 0)} of {int(pos.sum())}")
-    r0 = results["hx3d"]
-    F.row("same with h_x = 0 (computed here)", "-",
-          f"Omega < 0: {r0[0]} stable of {r0[1]}; Omega > 0: {r0[2]} of {r0[3]}")
+          f"Omega < 0: {cn.get('stable', 0)} stable of {int(neg.sum())}; Omega > 0: {cp.get('stable', 0)} of {int(pos.sum())}",
+          cn.get("stable", 0) > cp.get("stable", 0))
+    for h, r0 in results["hx3d"].items():
+        F.row(f"same with h_x = {h:+.0f} (computed here)", "-",
+              f"Omega < 0: {r0[0]} stable of {r0[1]}; Omega > 0: {r0[2]} of {r0[3]}")
     deep = att & (g[None, :] < -30)
     F.row("steep-dive 'sleeves' (gamma < -30 deg)", "two sleeves at negative gamma, stable or unstable",
           f"{int(deep.sum())} attainable points at Omega from {w[deep.any(axis=1)].min():.1f} to {w[deep.any(axis=1)].max():.1f} deg/s; "
@@ -432,7 +478,10 @@ def reduced_four(fig_prefix: str, label: str, alpha_c: float, alpha_d: float) ->
         n1, u1 = s.axes[1].name, "deg" if s.axes[1].units == "rad" else "deg/s"
         F.row("attainable", "(picture)", f"{int(att.sum())} of {att.size} points; {n0} {fmt_range(r0.min(), r0.max(), u0, 0)}, "
               f"{n1} {fmt_range(r1.min(), r1.max(), u1, 0)}")
-        F.row("boundary limited by", "saturation of rudder, aileron or elevator", fmt_counter(boundary_counts(s)))
+        bc = boundary_counts(s)
+        ctrl = sum(v for k, v in bc.items() if k in ("elevator", "aileron", "rudder"))
+        F.row("boundary limited by", "saturation of rudder, aileron or elevator", fmt_counter(bc),
+              ctrl >= 0.75 * sum(bc.values()))
         cc = class_counts(s)
         F.row("stability classes", "(picture)", fmt_counter(cc, total=False))
         out.append(F)
@@ -447,23 +496,29 @@ def f18_reduced(extra) -> list[Figure]:
     m = (al > 0) & (al < 27)
     st = a["stability"][m, j0]
     figs[0].row(f"stable at low alpha (beta = {axis_deg(a, 1)[j0]:+.1f} deg, 0 < alpha < 27)", "stable for alpha < 27 deg",
-                f"{int(np.sum(st == STABLE))} of {int(m.sum())} points stable, {int(np.sum(a.attainable[m, j0]))} attainable")
+                f"{int(np.sum(st == STABLE))} of {int(m.sum())} points stable, {int(np.sum(a.attainable[m, j0]))} attainable",
+                bool(np.all(st == STABLE)))
     first_unst = al[(a["stability"][:, j0] > 0) & (al > 0)]
-    figs[0].row("first unstable alpha at beta ~ 0", "27 deg", f"{first_unst.min():.1f} deg" if first_unst.size else "none")
+    figs[0].row("first unstable alpha at beta ~ 0", "27 deg (stable below)", f"{first_unst.min():.1f} deg" if first_unst.size else "none",
+                bool(first_unst.size) and abs(first_unst.min() - 27) <= 3)
     mb = (al > 0) & (al < 10)
     pb, nb = max_abs_attainable(a, 1, mb)
     figs[0].row("max |beta| at 0 < alpha < 10 deg", "bigger than F-16's and F-14's", f"+{pb:.1f} / -{nb:.1f} deg")
+    figs[0].note("The F-18's stable region at zero sideslip reaches alpha ~ 45 deg, not 27: the simplified HARV model "
+                 "(linear in beta and the rates) has no lateral departure near alpha 27 deg at this condition.")
     extra["f18_beta"] = max(pb, nb)
     ab = axis_deg(b, 0)
     wv = axis_deg(b, 1)
     band = (ab > 8) & (ab < 20)
     inner = band[:, None] & (np.abs(wv)[None, :] <= 60) & b.attainable
     outer = band[:, None] & (np.abs(wv)[None, :] > 60) & b.attainable
+    n_in = int(np.sum(b['stability'][inner] == STABLE))
     figs[1].row("8 < alpha < 20, |Omega_V| <= 60 deg/s", "stable",
-                f"{int(np.sum(b['stability'][inner] == STABLE))} of {int(inner.sum())} attainable points stable")
+                f"{n_in} of {int(inner.sum())} attainable points stable", n_in >= 0.9 * inner.sum())
+    n_out = int(np.sum(oscillatory_unstable(b['eigenvalues'][outer])))
     figs[1].row("8 < alpha < 20, |Omega_V| > 60 deg/s", "oscillatory unstable (inertia coupling)",
-                f"{int(np.sum(oscillatory_unstable(b['eigenvalues'][outer])))} of {int(outer.sum())} oscillatory unstable, "
-                f"{int(np.sum(b['stability'][outer] == STABLE))} stable")
+                f"{n_out} of {int(outer.sum())} oscillatory unstable, "
+                f"{int(np.sum(b['stability'][outer] == STABLE))} stable", n_out >= 0.75 * outer.sum())
     # smallest |Omega_V| with an oscillatory instability in the band
     osc = np.zeros(b.shape, bool)
     osc[b.attainable] = oscillatory_unstable(b["eigenvalues"][b.attainable])
@@ -477,7 +532,8 @@ def f18_reduced(extra) -> list[Figure]:
     lim = Counter()
     lim.update(side_limits(b, 1, +1, rows=np.nonzero(m20)[0]))
     lim.update(side_limits(b, 1, -1, rows=np.nonzero(m20)[0]))
-    figs[1].row("roll-rate boundary (0 <= alpha <= 20): limit", "rudder and aileron saturation", fmt_counter(lim))
+    figs[1].row("roll-rate boundary (0 <= alpha <= 20): limit", "rudder and aileron saturation", fmt_counter(lim),
+                lim["aileron"] + lim["rudder"] > lim["elevator"])
     return figs
 
 
@@ -487,13 +543,17 @@ def f18_roll_line() -> Figure:
     ev = event_list(s)
     hopf = [v for t, v, _ in ev if t == "hopf"]
     sat = [(v, var) for t, v, var in ev if t == "saturation"]
-    F.row("at Omega_V = 0", "stable", CLASS_NAMES[int(s["stability"][0])])
-    F.row("Hopf (Dutch roll crosses)", "60 deg/s", ", ".join(f"{v:.1f} deg/s" for v in hopf) or "none")
-    F.row("line ends (saturation)", "up to 145 deg/s shown", ", ".join(f"{var} at {v:.1f} deg/s" for v, var in sat) or "none")
+    F.row("at Omega_V = 0", "stable", CLASS_NAMES[int(s["stability"][0])], int(s["stability"][0]) == STABLE)
+    F.row("Hopf (Dutch roll crosses)", "60 deg/s", ", ".join(f"{v:.1f} deg/s" for v in hopf) or "none",
+          len(hopf) == 1 and abs(hopf[0] - 60) <= 6)
+    F.row("line ends (saturation)", "line drawn to 145 deg/s; roll rate limited by rudder and aileron (Fig. 4b)",
+          ", ".join(f"{var} at {v:.1f} deg/s" for v, var in sat) or "none",
+          bool(sat) and sat[0][1] in ("aileron", "rudder"))
     w = axis_deg(s, 0)
     after = s.attainable & (w > (hopf[0] if hopf else 1e9))
-    F.row("after the Hopf", "oscillatory unstable, stable LCO",
-          f"{int(np.sum(oscillatory_unstable(s['eigenvalues'][after])))} of {int(after.sum())} points oscillatory unstable")
+    n_osc = int(np.sum(oscillatory_unstable(s['eigenvalues'][after])))
+    F.row("after the Hopf", "oscillatory unstable (stable LCO)",
+          f"{n_osc} of {int(after.sum())} points oscillatory unstable", after.any() and n_osc == after.sum())
     u = s["u"][s.attainable] / DEG
     F.row("trim controls over the attainable part", "(picture)",
           "; ".join(f"{c} {u[:, k].min():.1f} .. {u[:, k].max():.1f} deg" for k, c in enumerate(s.controls)))
@@ -510,26 +570,32 @@ def f16_reduced(extra) -> list[Figure]:
     pb, nb = max_abs_attainable(a, 1, (al > 0) & (al < 10))
     extra["f16_beta"] = max(pb, nb)
     figs[0].row("max |beta| at 0 < alpha < 10 deg", "smaller than the F-18's", f"+{pb:.1f} / -{nb:.1f} deg "
-                f"(F-18: {extra['f18_beta']:.1f})")
+                f"(F-18: {extra['f18_beta']:.1f})", max(pb, nb) < extra["f18_beta"])
     # asymmetry in beta at high alpha
     att = a.attainable
     mirror = att[:, ::-1]
+    frac = {}
     for lo_, hi_ in ((-20, 30), (30, 90)):
         m = (al >= lo_) & (al < hi_)
         diff = int(np.sum(att[m] != mirror[m]))
+        tot = int(np.sum(att[m] | mirror[m]))
+        frac[lo_] = diff / max(tot, 1)
         figs[0].row(f"beta asymmetry, {lo_} <= alpha < {hi_}", "asymmetric at high alpha (vortex asymmetry)" if lo_ == 30 else "-",
-                    f"{diff} of {int(np.sum(att[m] | mirror[m]))} points differ from their beta mirror")
+                    f"{diff} of {tot} points differ from their beta mirror ({100 * frac[lo_]:.0f} %)",
+                    (frac[30] > frac[-20]) if lo_ == 30 else None)
     ab = axis_deg(b, 0)
     wv = axis_deg(b, 1)
     m20 = (ab >= 0) & (ab <= 20)
     pw, nw = max_abs_attainable(b, 1, m20)
     roll = max(pw, nw)
+    ratio = roll / extra["f18_roll"]
     figs[1].row("max |Omega_V| at 0 <= alpha <= 20", "about 3 times the F-18's",
-                f"+{pw:.0f} / -{nw:.0f} deg/s; ratio to the F-18 {roll / extra['f18_roll']:.2f}")
+                f"+{pw:.0f} / -{nw:.0f} deg/s; ratio to the F-18 {ratio:.2f}", abs(ratio - 3) <= 0.5)
     lim = Counter()
     lim.update(side_limits(b, 1, +1, rows=np.nonzero(m20)[0]))
     lim.update(side_limits(b, 1, -1, rows=np.nonzero(m20)[0]))
-    figs[1].row("roll-rate boundary (0 <= alpha <= 20): limit", "elevator saturation", fmt_counter(lim))
+    figs[1].row("roll-rate boundary (0 <= alpha <= 20): limit", "elevator saturation", fmt_counter(lim),
+                lim.most_common(1)[0][0] == "elevator")
     hi = b.attainable & (ab[:, None] > 60)
     pts = np.argwhere(hi)
     if pts.size:
@@ -539,7 +605,7 @@ def f16_reduced(extra) -> list[Figure]:
                     f"{len(pts)} points, alpha {ab[pts[:, 0]].min():.0f} .. {ab[pts[:, 0]].max():.0f} deg, "
                     f"Omega_V {rates[rates < 0].min() if (rates < 0).any() else 0:.0f} .. {rates[rates < 0].max() if (rates < 0).any() else 0:.0f} "
                     f"and {rates[rates > 0].min() if (rates > 0).any() else 0:.0f} .. {rates[rates > 0].max() if (rates > 0).any() else 0:.0f} deg/s; "
-                    f"{fmt_counter(class_counts(b, hi), total=False)}")
+                    f"{fmt_counter(class_counts(b, hi), total=False)}", bool((rates > 0).any() and (rates < 0).any()))
     figs[1].note("The roll-rate ratio is about 2, not 3. The F-16 is the full NASA TP-1538 data set (the paper used a "
                  "'reduced data set derived from' it, ref. 2); the F-18 is the simplified HARV model with an assumed "
                  "+-25 deg aileron limit. A larger F-18 aileron travel (the source's +45) would raise its roll rate, "
@@ -553,22 +619,25 @@ def f16_roll_line() -> Figure:
     ev0 = s["eigenvalues"][0]
     real_unst = ev0[(np.abs(ev0.imag) < 1e-9) & (ev0.real > 1e-9)].real
     F.row("unstable real eigenvalue at Omega_V = 0 (pitch)", "0.5 rad/s",
-          ", ".join(f"{v:.3f} 1/s" for v in real_unst) or "none")
+          ", ".join(f"{v:.3f} 1/s" for v in real_unst) or "none", real_unst.size == 1 and abs(real_unst[0] - 0.5) <= 0.05)
     ev = event_list(s)
     for t, v, var in ev:
         if t == "real_crossing":
-            F.row("real eigenvalue crosses to the stable side", "yes (pitchfork onset)", f"{v:.1f} deg/s")
+            F.row("real eigenvalue crosses to the stable side", "yes (pitchfork onset), first event", f"{v:.1f} deg/s",
+                  ev[0][0] == "real_crossing")
         elif t == "hopf":
             F.row("Hopf (Dutch roll)", "after a small stable range", f"{v:.1f} deg/s")
         elif t == "saturation":
-            F.row("line ends (saturation)", "elevator limits the roll rate (Fig. 6b)", f"{var} at {v:.1f} deg/s")
+            F.row("line ends (saturation)", "elevator limits the roll rate (Fig. 6b)", f"{var} at {v:.1f} deg/s",
+                  var == "elevator")
     kinds = [t for t, _, _ in ev]
     w = axis_deg(s, 0)
     if kinds[:2] == ["real_crossing", "hopf"]:
         between = s.attainable & (w > ev[0][1]) & (w < ev[1][1])
-        F.row("stable range between them", "small range of roll rate",
-              f"{ev[1][1] - ev[0][1]:.1f} deg/s wide; {int(np.sum(s['stability'][between] == STABLE))} of "
-              f"{int(between.sum())} grid points stable")
+        n_st = int(np.sum(s['stability'][between] == STABLE))
+        F.row("stable range between them", "small range of roll rate, then unstable again",
+              f"{ev[1][1] - ev[0][1]:.1f} deg/s wide; {n_st} of {int(between.sum())} grid points stable",
+              between.any() and n_st == between.sum())
     F.note("The TP-1538 data at x_cg = 0.35 cbar give 0.37 rad/s for the pitch divergence against the paper's 0.5: "
            "the paper's reduced data set (ref. 2) and aeset's full tables (with the leading-edge flap on its "
            "steady schedule) differ in Cm near alpha 10 deg.")
@@ -581,22 +650,38 @@ def f14_reduced(extra) -> list[Figure]:
     al = axis_deg(a, 0)
     m = (al > 0) & (al < 10)
     pb, nb = max_abs_attainable(a, 1, m)
+    b14 = max(pb, nb)
     figs[0].row("max |beta| at 0 < alpha < 10 deg", "< 15 deg, between F-16 and F-18",
                 f"+{pb:.1f} / -{nb:.1f} deg (F-16 {extra['f16_beta']:.1f}, F-18 {extra['f18_beta']:.1f}; grid step "
-                f"{axis_deg(a, 1)[1] - axis_deg(a, 1)[0]:.1f})")
+                f"{axis_deg(a, 1)[1] - axis_deg(a, 1)[0]:.1f})", b14 <= 15.5 and extra["f16_beta"] < b14 < extra["f18_beta"])
     ab = axis_deg(b, 0)
     wv = axis_deg(b, 1)
     pw, nw = max_abs_attainable(b, 1, (ab > 0) & (ab < 10))
-    figs[1].row("max |Omega_V| at 0 < alpha < 10", "< 40 deg/s", f"+{pw:.0f} / -{nw:.0f} deg/s")
+    figs[1].row("max |Omega_V| at 0 < alpha < 10", "< 40 deg/s", f"+{pw:.0f} / -{nw:.0f} deg/s", max(pw, nw) < 40)
     ph, nh = max_abs_attainable(b, 1, ab > 25)
+    hi_m = b.attainable & (ab[:, None] > 25)
+    n_osc = int(np.sum(oscillatory_unstable(b['eigenvalues'][hi_m])))
     figs[1].row("max |Omega_V| at alpha > 25", "significantly larger, oscillatory unstable",
-                f"+{ph:.0f} / -{nh:.0f} deg/s; "
-                f"{int(np.sum(oscillatory_unstable(b['eigenvalues'][b.attainable & (ab[:, None] > 25)])))} of "
-                f"{int(np.sum(b.attainable & (ab[:, None] > 25)))} oscillatory unstable")
-    sing = int(np.sum(b["status"] == 4))
-    if sing:
-        figs[1].note(f"{sing} grid points in Figs. 8a/8b have a singular Jacobian: the F-14 tables are flat in places "
-                     "(roll control = differential tail only, SOURCE.md); they are drawn as unattainable.")
+                f"+{ph:.0f} / -{nh:.0f} deg/s; {n_osc} of {int(hi_m.sum())} oscillatory unstable",
+                max(ph, nh) > 1.5 * max(pw, nw) and n_osc >= 0.75 * hi_m.sum())
+    # stability along Omega_V ~ 0 (the column nearest zero)
+    j0 = nearest(b.axes[1].values, 0.0)
+    col = b["stability"][:, j0]
+    osc0 = np.zeros(ab.shape, bool)
+    osc0[b.attainable[:, j0]] = oscillatory_unstable(b["eigenvalues"][b.attainable[:, j0], j0])
+    a_osc = ab[osc0]
+    figs[1].row(f"stable regions at Omega_V = {wv[j0]:+.1f} deg/s", "alpha < 14 and alpha > 21, oscillatory unstable between",
+                (f"oscillatory unstable at alpha {a_osc.min():.1f} .. {a_osc.max():.1f} deg (grid step {ab[1] - ab[0]:.1f}); "
+                 f"stable {int(np.sum(col[ab < a_osc.min()] == STABLE))} of {int(np.sum(b.attainable[ab < a_osc.min(), j0]))} below, "
+                 f"{int(np.sum(col[ab > a_osc.max()] == STABLE))} of {int(np.sum(b.attainable[ab > a_osc.max(), j0]))} above")
+                if a_osc.size else "no oscillatory instability",
+                bool(a_osc.size) and abs(a_osc.min() - 14) <= 2 and abs(a_osc.max() - 21) <= 2)
+    for F, sec in ((figs[0], a), (figs[1], b)):
+        sing = int(np.sum(sec["status"] == 4))
+        if sing:
+            al_s = axis_deg(sec, 0)[(sec["status"] == 4).any(axis=1)]
+            F.note(f"{sing} grid points (alpha {al_s.min():.0f} .. {al_s.max():.0f} deg) have a singular Jacobian "
+                   "(drawn as unattainable): the substitute F-14 tables are flat there.")
     return figs
 
 
@@ -606,18 +691,22 @@ def f14_pullup() -> Figure:
     ev = event_list(s)
     hopf = [v for t, v, _ in ev if t == "hopf"]
     sat = [(v, var) for t, v, var in ev if t == "saturation"]
-    F.row("Hopf points", "alpha = 14 and 21 deg", ", ".join(f"{v:.1f} deg" for v in hopf) or "none")
+    F.row("first Hopf point", "alpha = 14 deg", f"{hopf[0]:.1f} deg" if hopf else "none", bool(hopf) and abs(hopf[0] - 14) <= 1)
+    F.row("second Hopf point", "alpha = 21 deg", f"{hopf[1]:.1f} deg" if len(hopf) > 1 else "none",
+          len(hopf) > 1 and abs(hopf[1] - 21) <= 1)
     al = axis_deg(s, 0)
     st = s["stability"]
     if len(hopf) >= 2:
         lo_ = s.attainable & (al < hopf[0])
         hi_ = s.attainable & (al > hopf[1])
         mid = s.attainable & (al > hopf[0]) & (al < hopf[1])
-        F.row("stable below the first Hopf", "stable at alpha < 14", f"{int(np.sum(st[lo_] == STABLE))} of {int(lo_.sum())} points stable")
+        F.row("stable below the first Hopf", "stable at alpha < 14", f"{int(np.sum(st[lo_] == STABLE))} of {int(lo_.sum())} points stable",
+              np.all(st[lo_] == STABLE))
+        n_osc = int(np.sum(oscillatory_unstable(s['eigenvalues'][mid])))
         F.row("between the Hopf points", "Dutch roll unstable (wing rock)",
-              f"{int(np.sum(oscillatory_unstable(s['eigenvalues'][mid])))} of {int(mid.sum())} oscillatory unstable")
+              f"{n_osc} of {int(mid.sum())} oscillatory unstable", n_osc == mid.sum())
         F.row("above the second Hopf", "stable at alpha > 21", f"{int(np.sum(st[hi_] == STABLE))} of {int(hi_.sum())} points stable "
-              f"(up to {al[hi_].max():.1f} deg)" if hi_.any() else "no attainable point")
+              f"(up to {al[hi_].max():.1f} deg)" if hi_.any() else "no attainable point", hi_.any() and np.all(st[hi_] == STABLE))
     F.row("line ends (saturation)", "-", ", ".join(f"{var} at {v:.1f} deg" for v, var in sat) or "none")
     nc = int(np.sum(s["status"] == 3))
     if nc:
@@ -639,13 +728,17 @@ def extra_computations() -> dict:
         for name in ("f18-fig3a", "f18-fig3b"):
             s = load(name) if h == -15000.0 else compute(dataclasses.replace(PRESETS[name].spec, h_x=h))
             pair.append((int(np.sum(s["stability"] == STABLE)), int(s.attainable.sum())))
+            if name == "f18-fig3b":
+                res.setdefault("hx_sections", {})[h] = s
         res["hx"][h] = pair
-    s0 = compute(dataclasses.replace(PRESETS["f18-fig3d"].spec, h_x=0.0))
-    w = s0.axes[0].values
-    neg = s0.attainable & (w[:, None] < 0)
-    pos = s0.attainable & (w[:, None] > 0)
-    res["hx3d"] = (int(np.sum(s0["stability"][neg] == STABLE)), int(neg.sum()),
-                   int(np.sum(s0["stability"][pos] == STABLE)), int(pos.sum()))
+    res["hx3d"] = {}
+    for h in (0.0, 15000.0):
+        s0 = compute(dataclasses.replace(PRESETS["f18-fig3d"].spec, h_x=h))
+        w = s0.axes[0].values
+        neg = s0.attainable & (w[:, None] < 0)
+        pos = s0.attainable & (w[:, None] > 0)
+        res["hx3d"][h] = (int(np.sum(s0["stability"][neg] == STABLE)), int(neg.sum()),
+                          int(np.sum(s0["stability"][pos] == STABLE)), int(pos.sum()))
     spec = PRESETS["f18-fig3d"].spec
     res["gamma_line"] = compute(dataclasses.replace(
         spec, axes=(AxisSpec("gamma", -30 * DEG, 40 * DEG, 281),), fixed=(("beta", 0.0), ("turn_rate", 0.0))))
@@ -656,12 +749,40 @@ def extra_computations() -> dict:
 
 # -- markdown ----------------------------------------------------------------------------------
 
+VERDICT = {True: "yes", False: "**no**", None: ""}
+
+
 def html_table(F: Figure) -> str:
-    out = ['<table>', '<tr><th>finding</th><th>paper</th><th>aeset</th></tr>']
-    for what, paper, aeset in F.rows:
-        out.append(f"<tr><td>{html.escape(what)}</td><td>{html.escape(paper)}</td><td>{html.escape(aeset)}</td></tr>")
+    out = ['<table>', '<tr><th>finding</th><th>paper</th><th>aeset</th><th>agrees</th></tr>']
+    for what, paper, aeset, ok in F.rows:
+        v = {True: "yes", False: "<b>no</b>", None: ""}[ok]
+        out.append(f"<tr><td>{html.escape(what)}</td><td>{html.escape(paper)}</td><td>{html.escape(aeset)}</td>"
+                   f"<td>{v}</td></tr>")
     out.append("</table>")
     return "\n".join(out)
+
+
+def summary_table(figs: list[Figure]) -> str:
+    out = ["| figure | finding | paper | aeset | agrees |", "|---|---|---|---|---|"]
+    for F in figs:
+        for what, paper, aeset, ok in F.rows:
+            if ok is None:
+                continue
+            cell = aeset if len(aeset) < 140 else aeset[:137] + "..."
+            out.append(f"| [{F.heading.split(':')[0]}](#{anchor(F.heading)}) | {what} | {paper} | {cell} | {VERDICT[ok]} |"
+                       .replace("<", "&lt;").replace(">", "&gt;").replace("|Omega", "\\|Omega")
+                       .replace("|phi|", "\\|phi\\|").replace("| deg/s", "\\| deg/s").replace("|beta|", "\\|beta\\|")
+                       .replace("_V|", "_V\\|"))
+    n_yes = sum(1 for F in figs for r in F.rows if r[3] is True)
+    n_no = sum(1 for F in figs for r in F.rows if r[3] is False)
+    return f"{n_yes} of the paper's checkable statements hold in aeset, {n_no} do not.\n\n" + "\n".join(out)
+
+
+def anchor(heading: str) -> str:
+    import re
+    a = heading.strip().lower()
+    a = re.sub(r"[^\w\- ]", "", a)
+    return a.replace(" ", "-")
 
 
 def markdown(figs: list[Figure], elapsed: float) -> str:
@@ -693,7 +814,7 @@ the boundary points, coloured by the variable that stopped the trim.
   eighth-order system for Fig. 3, as in the paper.
 
 """
-    body = []
+    body = ["## Summary: the paper's checkable statements\n", summary_table(figs), ""]
     for F in figs:
         body.append(f"## {F.heading}\n")
         body.append('<table><tr><td width="46%" valign="top">'
@@ -703,10 +824,6 @@ the boundary points, coloured by the variable that stopped the trim.
             body.append(f"- {n}")
         body.append("")
     return head + "\n".join(body) + f"\n\n_Generated in {elapsed:.0f} s._\n"
-
-
-def summary(figs, extra) -> str:
-    return ""
 
 
 def main(argv=None) -> int:
