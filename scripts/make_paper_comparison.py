@@ -243,7 +243,8 @@ def line_figure(sec: Section, title: str) -> go.Figure:
     for k, c in enumerate(sec.controls):
         col = CONTROL_COLORS.get(c, "black")
         fig.add_trace(go.Scatter(x=p[att], y=sec["u"][att, k] / (DEG if c != "throttle" else 1), mode="lines+markers",
-                                 name=c, legendgroup="c", marker=dict(size=4, color=col), line=dict(color=col, width=2)),
+                                 name=c, legendgroup="c", marker=dict(size=4, color=col),
+                                 line=dict(color=col, width=2, dash="dash" if c == "rudder" else "solid")),
                       row=1, col=1)
         for lim in (lo[ns + k], hi[ns + k]):
             fig.add_hline(y=lim / DEG, line=dict(color=col, dash="dot", width=1), row=1, col=1)
@@ -273,11 +274,13 @@ def line_figure(sec: Section, title: str) -> go.Figure:
             else:
                 pick = lam[np.abs(lam.imag) <= 1e-9]
                 pick = pick[np.argsort(np.abs(pick.real))[:1]]
-            fig.add_trace(go.Scatter(x=pick.real, y=pick.imag, mode="markers", name=f"{name} ({v:.1f})",
+            fig.add_trace(go.Scatter(x=pick.real, y=pick.imag, mode="markers", name=f"{name} (nearest grid point)",
                                      legendgroup="e", showlegend=name not in shown,
                                      marker=dict(symbol=sym + "-open", size=16, color=color, line=dict(width=2.5))),
                           row=1, col=2)
             shown.add(name)
+    fig.add_trace(go.Scatter(x=[None], y=[None], mode="lines", name="control limits",
+                             line=dict(color="grey", dash="dot", width=1)), row=1, col=1)
     ctrl_title = "trim deflection (deg)" + (", throttle (0..1)" if "throttle" in sec.controls else "")
     fig.update_xaxes(title_text=pt, row=1, col=1)
     fig.update_yaxes(title_text=ctrl_title, row=1, col=1)
