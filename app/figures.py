@@ -106,9 +106,10 @@ def point_html(section: Section, index: tuple[int, ...]) -> str:
 
 # -- a section ---------------------------------------------------------------------------
 
-def stability_map_figure(section: Section, layer: int = 0) -> go.Figure:
+def stability_map_figure(section: Section, layer: int = 0, *, legend: bool = True) -> go.Figure:
     """The section as a 2-D plotly map: one trace per stability class present (legendgroup
-    'class', the paper's Fig. 2 symbols), then one for unattainable points if any."""
+    'class', the paper's Fig. 2 symbols), then one for unattainable points if any.  Hover
+    shows each point's class.  ``legend=False`` for the panel, which has its own legend."""
     ax0, ax1 = section.axes[0], section.axes[1]
     cls = section["stability"]
     st = section["status"]
@@ -136,7 +137,8 @@ def stability_map_figure(section: Section, layer: int = 0) -> go.Figure:
         v, u = display_value(a2.name, a2.values[layer])
         title += f" [{a2.name} = {v:.4g}{u}]"
     fig.update_layout(title=dict(text=title, x=0.02, font=dict(size=12)), xaxis_title=axis_title(ax0.name),
-                      yaxis_title=axis_title(ax1.name), legend=dict(orientation="h", y=-0.18), **_LAYOUT)
+                      yaxis_title=axis_title(ax1.name), legend=dict(orientation="h", y=-0.18),
+                      showlegend=legend, **_LAYOUT)
     return fig
 
 

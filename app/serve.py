@@ -51,7 +51,7 @@ class Explorer:
         self.sessions: dict[int, Session] = {}
         self.default_section, self.default_source = self._default_section()
         self.server = viser.ViserServer(host=host, port=port, label="aeset explorer", verbose=verbose)
-        self.server.initial_camera.position = (5.0, -3.0, 13.0)  # see Session._aim_camera
+        self.server.initial_camera.position = (5.0, -2.0, 11.0)  # see Session._aim_camera
         self.server.initial_camera.look_at = (5.0, 5.0, 0.0)
         self.server.initial_camera.up = (0.0, 0.0, 1.0)
         self.server.on_client_connect(self._connect)
@@ -117,7 +117,7 @@ class Explorer:
     def _connect(self, client: viser.ClientHandle) -> None:
         try:
             session = Session(self, client)
-            session.show(self.default_section, self.default_source)
+            session.show(self.default_section, self.default_source, sync_form=True)
             self.sessions[client.client_id] = session  # listed once its first section is shown
         except Exception:  # noqa: BLE001 - one tab's failure must not take the server down
             log.exception("could not build the panel for client %s", client.client_id)

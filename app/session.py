@@ -95,7 +95,12 @@ class Session:
         self.client.scene.set_up_direction("+z")
         self.client.scene.configure_environment_map(hdri=None)
         self.client.scene.configure_default_lights(True, cast_shadow=False)
-        with gui.add_folder("Section"):
+        # status line, progress and Cancel on top, always in view; then the legend and the
+        # clicked point (what one reads), then the choices
+        self.h_msg = gui.add_html("", order=1)
+        self.h_progress = gui.add_progress_bar(0.0, visible=False, animated=True, order=2)
+        self.h_cancel = gui.add_button("Cancel", color="red", visible=False, order=3)
+        with gui.add_folder("Section", order=30):
             self.h_preset = gui.add_dropdown("Paper preset", (CUSTOM,) + tuple(PRESETS), initial_value=CUSTOM)
             self.h_preset_desc = gui.add_markdown("")
             names = self._aircraft_names()
@@ -120,10 +125,7 @@ class Session:
             gui.add_markdown(f"<small>Angles in deg, rates in deg/s. Limit {MAX_PER_AXIS} points per axis, "
                              f"{MAX_POINTS} in all, {MAX_LAYERS} stack layers.</small>")
             self.h_compute = gui.add_button("Compute / show")
-            self.h_cancel = gui.add_button("Cancel", color="red", visible=False)
-            self.h_progress = gui.add_progress_bar(0.0, visible=False, animated=True)
-            self.h_msg = gui.add_html("")
-        self.h_view = gui.add_folder("View")
+        self.h_view = gui.add_folder("View", order=10)
         with self.h_view:
             self.h_info = gui.add_html("")
             self.h_legend = gui.add_html(figures.legend_html())
@@ -131,17 +133,17 @@ class Session:
             self.h_unatt = gui.add_checkbox("Show unattainable points", True)
             self.h_layer = gui.add_slider("Highlighted layer", 0, 1, 1, 0, visible=False)
             self.h_only = gui.add_checkbox("Only highlighted layer", False, visible=False)
-            self.h_map = gui.add_plotly(figures.stability_map_figure(_empty_section()), aspect=1.0)
-        with gui.add_folder("Point"):
+            self.h_map = gui.add_plotly(figures.stability_map_figure(_empty_section(), legend=False), aspect=1.25)
+        with gui.add_folder("Point", order=20):
             self.h_point = gui.add_html("<small>Click a marker in the scene.</small>")
             self.h_spectrum = gui.add_plotly(figures.spectrum_figure([]), aspect=1.2)
-        with gui.add_folder("Line", expand_by_default=False):
+        with gui.add_folder("Line", order=40, expand_by_default=False):
             self.h_line_axis = gui.add_dropdown("Along", ("axis 1", "axis 2"), initial_value="axis 2")
             self.h_line_go = gui.add_button("Line through the clicked point")
             self.h_events = gui.add_html("")
             self.h_line_u = gui.add_plotly(figures.spectrum_figure([]), aspect=0.8, visible=False)
             self.h_line_ev = gui.add_plotly(figures.spectrum_figure([]), aspect=1.1, visible=False)
-        with gui.add_folder("Export", expand_by_default=False):
+        with gui.add_folder("Export", order=50, expand_by_default=False):
             self.h_h5 = gui.add_button("Section as HDF5")
             self.h_fig = gui.add_dropdown("Figure", FIGURES, initial_value=FIGURES[0])
             self.h_png = gui.add_button("Figure as PNG")
@@ -393,7 +395,15 @@ class Session:
         return True
 
     # -- showing a section --------------------------------------------------------------
-    def show(self, section: Section, source: str) -> str:
+    def show(self, section: Section, source: str, *, sync_form: bool = False) -> str:
+        """Show a section; ``sync_form`` also writes its spec into the panel's choices."""
+        if sync_form and isinstance(section.attrs.get("spec"), dict):
+            try:
+                form = Form.from_spec(SectionSpec.from_dict(section.attrs["spec"]))
+                self._write_form(form)
+                self.form = form
+            except AesetError:
+                pass
         with self.lock:
             self.section = section
             self.section_source = source
@@ -404,7 +414,7 @@ class Session:
         self._build_layer_controls(section)
         self.redraw()
         self._update_info()
-        self.figure_cache["stability map"] = figures.stability_map_figure(section, self.layer)
+        self.figure_cache["stability map"] = figures.stability_map_figure(section, self.layer, legend=False)
         self.h_map.figure = self.figure_cache["stability map"]
         self.h_point.content = "<small>Click a marker in the scene.</small>"
         return self.say(f"{source}: {section_title(section)}")
@@ -472,7 +482,7 @@ class Session:
             self.h_layer.value = k
         self.redraw()
         self._update_info()
-        self.figure_cache["stability map"] = figures.stability_map_figure(sec, k)
+        self.figure_cache["stability map"] = figures.stability_map_figure(sec, k, legend=False)
         self.h_map.figure = self.figure_cache["stability map"]
         return self.say(f"layer {k} highlighted")
 
@@ -516,7 +526,7 @@ class Session:
                         pts = pts.copy()
                         pts[:, 2] -= 0.02
                         self._scene_handles.append(sc.add_point_cloud(
-                            f"/aeset/L{k}/boundary", pts.astype(np.float32), cols, point_size=1.7 * r,
+                            f"/aeset/L{k}/boundary", pts.astype(np.float32), cols, point_size=1.15 * r,
                             point_shape="rounded", point_shading="flat"))
             labels, segs = scene.axis_ticks(sec, lay)
             self._scene_handles.append(sc.add_line_segments("/aeset/frame", segs, (90, 90, 90), thickness=0.02))
@@ -536,7 +546,7 @@ class Session:
         Before the browser has reported its camera, the server's initial camera applies."""
         zc = lay.z(lay.layers - 1) / 2
         look = (lay.extent / 2, lay.extent / 2, zc)
-        pos = (lay.extent / 2, -0.3 * lay.extent, zc + 1.3 * lay.extent) if lay.layers == 1 else \
+        pos = (lay.extent / 2, -0.2 * lay.extent, zc + 1.1 * lay.extent) if lay.layers == 1 else \
             (1.6 * lay.extent, -0.9 * lay.extent, zc + 0.9 * lay.extent)
         try:
             self.client.camera.position = pos
@@ -647,6 +657,8 @@ class Session:
     @guarded
     def export_figure(self, which: str, fmt: str) -> str:
         fig = self.figure_cache.get(which)
+        if which == "stability map" and self.section is not None:  # with its legend, for a file
+            fig = figures.stability_map_figure(self.section, self.layer)
         if fig is None:
             raise SpecError(f"no {which} figure yet")
         stem = which.replace("line: ", "line-").replace(" ", "-")
