@@ -431,7 +431,7 @@ class Session:
         dims = " x ".join(f"{a.name} {a.values.size}" for a in sec.axes)
         self.h_info.content = (
             f"<div style='font-size:12px'><b>{_esc(sec.attrs.get('aircraft_label', sec.attrs.get('aircraft', '')))}</b>, "
-            f"{_esc(sec.attrs.get('system', ''))} system<br>{_esc(dims)}; {_esc(fixed)}; "
+            f"{_esc(sec.attrs.get('system', ''))} system<br>{_esc(dims)}; {_esc(fixed + '; ' if fixed else '')}"
             f"H {cond.get('altitude', 0):g} m, M {cond.get('mach', 0):g}<br>"
             f"<span style='color:#888'>{_esc(sec.attrs.get('aircraft_caveat', ''))}</span></div>")
 
