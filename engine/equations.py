@@ -13,7 +13,8 @@ Two systems (``docs/conventions.md`` has every relation written out):
 Force equations are written in body axes and projected exactly onto (V, alpha, beta), which
 is the paper's eqs. (2)-(4) without their trigonometric expansion.  Moment equations:
 I w' = M - w x (I w + h), h = (h_x, 0, 0) the engine rotor momentum (Stevens & Lewis form;
-the paper's eq. (1) writes +h_p r in pitch, i.e. its h_p is -h_x here).
+the paper's eq. (1) as printed writes +h_p r in pitch, i.e. -h_x here: see docs/conventions.md
+for why the F-18 data nevertheless take h_x = +h_p).
 """
 from __future__ import annotations
 

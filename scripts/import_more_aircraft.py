@@ -162,8 +162,10 @@ def f18_harv(shared: Path) -> None:
         "mass": {
             "mass": mass["mass_slug"],
             "Ixx": mass["Ixx"], "Iyy": mass["Iyy"], "Izz": mass["Izz"], "Ixz": mass["Ixz"],
-            # paper's h_p = +15000 kg m^2/s with +h_p r in pitch (eq. 1) is h_x = -h_p here
-            "h_x": -src["engine_angular_momentum"]["value_kg_m2_s"],
+            # the paper's |h_p| = 15000 kg m^2/s, taken along +body x (h_x = +h_p): its eq. (1)
+            # printed literally would give -h_p, but only +h_p reproduces the paper's own three
+            # rotor statements (Figs. 3a/3b, 3c, 3d); see SOURCE.md and docs/paper-comparison.md
+            "h_x": src["engine_angular_momentum"]["value_kg_m2_s"],
         },
         "limits": {
             "elevator": lim["stabilator_symmetric_deg"],

@@ -24,6 +24,7 @@ import plotly.graph_objects as go
 from plotly.subplots import make_subplots
 
 from aeset.engine.compute import AxisSpec, compute
+from aeset.engine.aircraft import load_aircraft
 from aeset.engine.presets import PRESETS
 from aeset.engine.section import Section
 from aeset.engine.stability import CLASS_KEYS, CLASS_NAMES, STABLE, unstable_counts
@@ -362,8 +363,10 @@ def f18_envelope(results: dict, extra: dict) -> list[Figure]:
     r0, l0 = hx[0.0]
     rp, lp = hx[15000.0]
     rm, lm = hx[-15000.0]
+    hb = load_aircraft("f18-harv").h_x
+    rb, lb = hx[hb]
     out[1].row("left turns more stable than right", "yes, due to the engine rotors",
-               f"right {rm[0]} / left {lm[0]} stable points (h_x = -15 000 kg m^2/s)", lm[0] > rm[0])
+               f"right {rb[0]} / left {lb[0]} stable points (h_x = {hb:+.0f} kg m^2/s)", lb[0] > rb[0])
     out[1].row("stable points right / left vs engine momentum h_x (kg m^2/s), computed here",
                "the difference is due to the rotors", "; ".join(lines),
                abs(r0[0] - l0[0]) <= 0.05 * max(r0[0], l0[0], 1))
@@ -373,16 +376,18 @@ def f18_envelope(results: dict, extra: dict) -> list[Figure]:
     else:
         verdict.append(f"with h_x = 0 a difference remains (right {r0[0]}, left {l0[0]} stable)")
     if lp[0] > rp[0] and rm[0] > lm[0]:
-        verdict.append("reversing the sign (h_x = +15 000) reverses it: left turns are then the more stable, as the paper says")
+        verdict.append("the sign decides which side is the more stable: with h_x = +15 000 left turns, with "
+                       "h_x = -15 000 right turns")
     out[1].note("**Engine rotor check** (computed by this script): " + "; ".join(verdict) + ". "
-                "aeset's h_x = -15 000 kg m^2/s is the literal reading of the paper's eq. (1) (+h_p r in the pitch "
-                "moment; aeset's I w' = M - w x (I w + h) gives -h_x r), see data/aircraft/f18-harv/SOURCE.md. "
-                "With h_x = +15 000 (the Stevens & Lewis form -h r with a positive rotor momentum) the paper's "
-                "three rotor statements all hold: left turns more stable (Fig. 3b), the Fig. 3c pair (fast edge "
-                "stable, slow edge with an oscillatory unstable phugoid) and, in Fig. 3d, negative rotation the more "
-                "stable. So the rotor explains the whole right/left difference, and the paper's computations behave "
-                "as if the rotor term had the opposite sign of its printed eq. (1) (or its right/left convention is the "
-                "opposite of aeset's: right = positive turn rate, phi > 0).")
+                f"aeset uses h_x = {hb:+.0f} kg m^2/s (data/aircraft/f18-harv/SOURCE.md). The literal reading of the "
+                "paper's printed eq. (1) (+h_p r in the pitch moment, where aeset's I w' = M - w x (I w + h) gives "
+                "-h_x r) would be h_x = -15 000; with that sign the paper's three rotor statements all fail, with "
+                "h_x = +15 000 (the Stevens & Lewis form with a positive rotor momentum) all three hold: left turns "
+                "more stable (Fig. 3b), the Fig. 3c pair (fast edge stable, slow edge with an oscillatory unstable "
+                "phugoid) and, in Fig. 3d, negative rotation the more stable. So the rotor explains the whole "
+                "right/left difference, and the paper's computations behave as if the rotor term had the opposite "
+                "sign of its printed eq. (1) (or its right/left convention were the opposite of aeset's: right = "
+                "positive turn rate, phi > 0); aeset follows the computations.")
     # Fig. 3c: the two points the paper quotes
     H15 = nearest(b.axes[1].values, 1500.0)
     col = np.nonzero(b.attainable[:, H15])[0]
@@ -401,8 +406,8 @@ def f18_envelope(results: dict, extra: dict) -> list[Figure]:
                "M 0.6: all stable; M 0.15: phugoid oscillatory unstable", "; ".join(txt),
                cls3c[0] == STABLE and lo_osc)
     hx_sections = results.get("hx_sections", {})
-    if 15000.0 in hx_sections:
-        bb = hx_sections[15000.0]
+    if -hb in hx_sections:
+        bb = hx_sections[-hb]
         t2 = []
         for i, what in ((col.max(), "high-Mach"), (col.min(), "low-Mach")):
             ev = bb["eigenvalues"][i, H15]
@@ -410,7 +415,7 @@ def f18_envelope(results: dict, extra: dict) -> list[Figure]:
             t2.append(f"{what}: {class_name_of(bb['stability'][i, H15])}"
                       + (f" (unstable: {', '.join(f'{z.real:.3f}' + (f' +- {z.imag:.3f}j' if z.imag > 1e-9 else '') for z in unst)} 1/s)"
                          if unst.size else ""))
-        out[1].row("Fig. 3c with h_x = +15 000 (computed here)", "as above", "; ".join(t2))
+        out[1].row(f"Fig. 3c with h_x = {-hb:+.0f} (computed here)", "as above", "; ".join(t2))
     out[0].note("The envelope's high-Mach side at low altitude ends at the model's validity M 0.6 "
                 "(limit 'V', drawn as a state limit), not at the throttle; above ~1.5 km it is the throttle. "
                 "The thrust model (32 000 lbf, density lapse, no Mach effect) is a guess (SOURCE.md), so the ceiling "
@@ -726,16 +731,17 @@ def extra_computations() -> dict:
     """Sections the comparison needs that are not bundled: the F-18 envelopes with other engine
     momentum, Fig. 3d with h_x = 0, and the two lines through Fig. 3d."""
     res = {"hx": {}}
+    bundled = load_aircraft("f18-harv").h_x  # the bundled sections' engine momentum
     for h in (-15000.0, 0.0, 15000.0):
         pair = []
         for name in ("f18-fig3a", "f18-fig3b"):
-            s = load(name) if h == -15000.0 else compute(dataclasses.replace(PRESETS[name].spec, h_x=h))
+            s = load(name) if h == bundled else compute(dataclasses.replace(PRESETS[name].spec, h_x=h))
             pair.append((int(np.sum(s["stability"] == STABLE)), int(s.attainable.sum())))
             if name == "f18-fig3b":
                 res.setdefault("hx_sections", {})[h] = s
         res["hx"][h] = pair
     res["hx3d"] = {}
-    for h in (0.0, 15000.0):
+    for h in (0.0, -bundled):
         s0 = compute(dataclasses.replace(PRESETS["f18-fig3d"].spec, h_x=h))
         w = s0.axes[0].values
         neg = s0.attainable & (w[:, None] < 0)

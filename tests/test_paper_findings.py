@@ -37,6 +37,15 @@ def test_f18_stable_at_low_alpha_without_roll():
     assert np.all(sec["stability"][m, j0] == STABLE)
 
 
+def test_f18_left_turns_more_stable_than_right():
+    """Figs. 3a/3b: 'The regions for attainable steady maneuvers with right rotation and with left
+    rotation are practically identical, but ... the left level turns are more stable than the right
+    level turns, due to the effect of the engine rotors.'"""
+    right, left = load("f18-fig3a"), load("f18-fig3b")
+    assert abs(int(right.attainable.sum()) - int(left.attainable.sum())) <= 0.02 * right.attainable.sum()
+    assert np.sum(left["stability"] == STABLE) > 2 * np.sum(right["stability"] == STABLE)
+
+
 def test_f18_roll_line_hopf_then_oscillatory_unstable():
     """Fig. 5: alpha 10 deg, beta 0: stable at low roll rate, then a Hopf bifurcation of the Dutch
     roll makes the steady rolls oscillatory unstable.  The paper puts it at 60 deg/s; aeset finds it
