@@ -291,16 +291,21 @@ class TrimProblem:
             if active.size == 0:
                 break
             za, ya = z[active], y[active]
-            F, J = self.residual_jacobian(za, ya, options.fd_step)
+            with np.errstate(all="ignore"):  # a wild iterate is caught below, not warned about
+                F, J = self.residual_jacobian(za, ya, options.fd_step)
+            lost = ~np.all(np.isfinite(F), axis=1)  # the equations themselves broke down
+            J[lost] = np.eye(k)
+            F[lost] = 0.0
             dz, singular = _solve(J, -F)
-            bad = singular | ~np.all(np.isfinite(dz), axis=1)
+            bad = singular | ~np.all(np.isfinite(dz), axis=1) | lost
             rel = np.max(np.abs(dz) / rng, axis=1)
             factor = np.minimum(1.0, options.max_step / np.where(bad, 1.0, np.maximum(rel, 1e-300)))
             za = za + np.where(bad[:, None], 0.0, factor[:, None] * dz)
             z[active] = za
             iterations[active] += 1
-            # stopped: singular Jacobian, or an iterate past the excursion band
+            # stopped: singular Jacobian, non-finite equations, or an iterate past the excursion band
             status[active[bad]] = SINGULAR
+            status[active[lost]] = NOT_CONVERGED
             over = np.maximum((za - stop_hi) / rng, (stop_lo - za) / rng)
             out = (np.max(over, axis=1) > 0) & ~bad
             if np.any(out):
@@ -325,7 +330,8 @@ class TrimProblem:
                             status, limit, side, limit_value)
         stopped = np.setdiff1d(np.arange(N), conv)
         if stopped.size:
-            F = self.residual(z[stopped], y[stopped])
+            with np.errstate(all="ignore"):
+                F = self.residual(z[stopped], y[stopped])
             residual_norm[stopped] = np.max(np.abs(F), axis=1)
         x, u = z[:, :n].copy(), z[:, n:].copy()
         A = np.full((N, n, n), np.nan)

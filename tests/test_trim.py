@@ -344,3 +344,21 @@ def test_engine_imports_no_ui():
             "print(bad); sys.exit(1 if bad else 0)")
     p = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=60)
     assert p.returncode == 0, p.stdout + p.stderr
+
+
+def test_wild_guesses_never_raise_or_warn():
+    """Newton from garbage seeds (far outside X and U, NaN) ends every point with a status."""
+    import warnings
+
+    prob = TrimProblem(F16, COND, REDUCED, ("alpha", "beta", "omega_v"))
+    rng = np.random.default_rng(3)
+    y = np.stack([rng.uniform(-0.2, 0.8, 300), rng.uniform(-0.4, 0.4, 300), rng.uniform(-4, 4, 300)], axis=1)
+    z0 = prob.default_guess(y) + rng.normal(size=(300, 8)) * rng.uniform(0, 5, (300, 1))
+    z0[:5] = np.nan
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        b = prob.solve(y, z0)
+    assert set(np.unique(b.status)) <= {0, 1, 2, 3, 4}
+    assert np.all(b.status[:5] == 3)  # NaN seeds: not converged, not a crash
+    # whatever it found attainable is a true equilibrium
+    assert np.all(b.residual_norm[b.attainable] <= 1e-9)
