@@ -180,6 +180,7 @@ def cmd_trim(args) -> int:
         "iterations": r.iterations,
         "eigenvalues": _complex_list(r.eigenvalues) if r.attainable else [],
         "stability_class": r.stability_class,
+        "nonsmooth": r.nonsmooth if r.attainable else None,
     }
     if args.json:
         print(json.dumps(out))
@@ -191,6 +192,9 @@ def cmd_trim(args) -> int:
         print(f"  {k:>9} = {shown:12.6f}{unit}")
     if r.attainable:
         print(f"stability: {r.stability_class}")
+        if r.nonsmooth != "smooth":
+            print(f"  note: the point lies on a table breakpoint ({r.nonsmooth}); A is the mean of the "
+                  "one-sided Jacobians")
         for z in r.eigenvalues:
             print(f"  {z.real:+.6f} {z.imag:+.6f}j")
     return 0
@@ -300,6 +304,9 @@ def _print_summary(sec, path=None):
     print(f"points: {c['points']}")
     print("by status: " + ", ".join(f"{k} {v}" for k, v in c["by_status"].items() if v))
     print("by class:  " + ", ".join(f"{k} {v}" for k, v in c["by_class"].items() if v))
+    if c["on_table_kink"]:
+        print(f"on a table breakpoint: {c['on_table_kink']} attainable points (A is the mean of the one-sided "
+              f"Jacobians there), {c['class_differs_across_kink']} of them with a different class on either side")
     if c["alternates"]:
         print(f"other equilibria found at {c['alternates']} grid points (stored as alternates)")
     print(f"engine {sec.attrs.get('engine_version')}, created {sec.attrs.get('created')}, "
@@ -376,6 +383,14 @@ def cmd_aircraft(args) -> int:
     return 0
 
 
+def cmd_shot(args) -> int:
+    """``aeset shot``: the explorer (aeset.app) renders a view to PNG.  Imported here, at call
+    time, so importing the engine never imports the app."""
+    import importlib
+
+    return importlib.import_module("aeset.app.shot").main(args.argv)
+
+
 def build_parser() -> argparse.ArgumentParser:
     ap = argparse.ArgumentParser(prog="aeset", description="Attainable equilibrium sets of aircraft.")
     sub = ap.add_subparsers(dest="command", required=True)
@@ -413,6 +428,11 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser("aircraft", help="list the aircraft")
     p.add_argument("--data", action="append", type=Path, default=[])
     p.set_defaults(func=cmd_aircraft)
+    # every argument after `shot` goes to aeset.app.shot's own parser (its -h too)
+    p = sub.add_parser("shot", help="render a view of the explorer to PNG (headless chromium)", add_help=False,
+                       prefix_chars="\0")
+    p.add_argument("argv", nargs="*")
+    p.set_defaults(func=cmd_shot)
     return ap
 
 
