@@ -39,7 +39,7 @@ from .errors import AesetError, SpecError
 from .section import Axis, Section
 from .stability import NOT_CLASSIFIED, classify, unstable_counts
 from .trim import (ATTAINABLE, CONTROL_SATURATED, STATE_OUTSIDE, STATUS_NAMES, TrimOptions, TrimProblem,
-                   linearize)
+                   linearize, nonsmooth)
 from .units import DEG, display_value
 
 CONDITION_AXES = ("altitude", "mach")
@@ -478,14 +478,16 @@ def _assemble(grid: _Grid, st: _State, ac: Aircraft, spec: SectionSpec, alternat
     ev = np.full((P, n), np.nan + 0j)
     evec = np.full((P, n, n), np.nan + 0j)
     cls = np.full(P, NOT_CLASSIFIED, dtype=np.int8)
+    kink = np.zeros(P, dtype=np.int8)
     att = np.flatnonzero(st.status == ATTAINABLE)
     for g in np.unique(grid.group[att]) if att.size else []:
         i = att[grid.group[att] == g]
         xa, ua = st.z[i, :n], st.z[i, n:]
-        Ai, Bi = linearize(grid.problems[g], xa, ua)
+        Ai, Bi, Ap, Am = linearize(grid.problems[g], xa, ua, sides=True)
         w, v = np.linalg.eig(Ai)
         x[i], u[i], A[i], B[i], ev[i], evec[i] = xa, ua, Ai, Bi, w, v
         cls[i] = classify(w)
+        kink[i] = nonsmooth(Ai, Ap, Am)
     shape = grid.shape
     data = {
         "x": x.reshape(shape + (n,)), "u": u.reshape(shape + (m,)), "A": A.reshape(shape + (n, n)),
@@ -494,6 +496,7 @@ def _assemble(grid: _Grid, st: _State, ac: Aircraft, spec: SectionSpec, alternat
         "status": st.status.reshape(shape), "limit": st.limit.reshape(shape),
         "limit_side": st.limit_side.reshape(shape), "limit_value": st.limit_value.reshape(shape),
         "iterations": st.iterations.reshape(shape), "residual_norm": st.residual_norm.reshape(shape),
+        "nonsmooth": kink.reshape(shape),
     }
     alts = []
     for a in alternates:

@@ -52,6 +52,8 @@ VARIABLES = {
     "limit_value": ((), float, "SI", "value the limiting variable had (required or reached)"),
     "iterations": ((), np.int16, "1", "Newton iterations"),
     "residual_norm": ((), float, "SI", "max |f, g - y| at the final iterate"),
+    "nonsmooth": ((), np.int8, "code", "0 smooth; 1 on a table kink (A is the mean of the one-sided "
+                  "Jacobians); 2 on a kink where the stability class differs between the two sides"),
 }
 
 
@@ -90,6 +92,8 @@ class Section:
             "by_status": {STATUS_NAMES[i]: int(np.sum(st == i)) for i in range(len(STATUS_NAMES))},
             "by_class": {CLASS_NAMES[i]: int(np.sum(cl == i)) for i in range(len(CLASS_NAMES))},
             "alternates": len(self.alternates),
+            "on_table_kink": int(np.sum(self.data["nonsmooth"] > 0)),
+            "class_differs_across_kink": int(np.sum(self.data["nonsmooth"] == 2)),
         }
 
     def limiting_variable(self) -> np.ndarray:
@@ -158,6 +162,9 @@ class Section:
                     raise SectionFileError(f"{path}: not a complete {FORMAT} file")
                 names = json.loads(f.attrs["axis_names"])
                 axes = [Axis(n, f[f"axes/{n}"][()], str(f[f"axes/{n}"].attrs["units"])) for n in names]
+                missing = [k for k in VARIABLES if k not in f]
+                if missing:
+                    raise SectionFileError(f"{path}: missing variable {missing[0]!r} (written by an older aeset?)")
                 data = {k: f[k][()] for k in VARIABLES}
                 skip = {"format", "axis_names", "state_names", "control_names", "class_names",
                         "status_names", "alternates", "events", "complete"}

@@ -67,7 +67,8 @@ class TrimBatch:
     unattainable point: where Newton stopped); A (N, n, n), B (N, n, m), eigenvalues (N, n),
     eigenvectors (N, n, n; columns) are NaN unless attainable.  ``limit`` indexes
     ``states + controls`` (-1: none), ``limit_side`` is -1 (min) or +1 (max), ``limit_value``
-    the value that variable had (SI).  ``converged``: Newton converged (inside X and U or not)."""
+    the value that variable had (SI).  ``converged``: Newton converged (inside X and U or not).
+    ``nonsmooth``: 0 smooth, 1 on a table kink, 2 on a kink where the class differs by side."""
 
     system: System
     constraint_names: tuple[str, ...]
@@ -86,6 +87,7 @@ class TrimBatch:
     eigenvectors: np.ndarray
     stability: np.ndarray
     converged: np.ndarray
+    nonsmooth: np.ndarray
 
     @property
     def attainable(self) -> np.ndarray:
@@ -134,6 +136,10 @@ class TrimResult:
     @property
     def stability_class(self) -> str:
         return class_name(int(self.batch.stability[self.index]))
+
+    @property
+    def nonsmooth(self) -> str:
+        return NONSMOOTH_NAMES[int(self.batch.nonsmooth[self.index])]
 
     @property
     def limit(self) -> str | None:
@@ -339,16 +345,18 @@ class TrimProblem:
         ev = np.full((N, n), np.nan + 0j)
         evec = np.full((N, n, n), np.nan + 0j)
         cls = np.full(N, NOT_CLASSIFIED, dtype=np.int8)
+        kink = np.zeros(N, dtype=np.int8)
         att = np.flatnonzero(status == ATTAINABLE)
         if linearize_result and att.size:
-            A[att], B[att] = linearize(self, x[att], u[att])
+            A[att], B[att], Ap, Am = linearize(self, x[att], u[att], sides=True)
             w, v = np.linalg.eig(A[att])
             ev[att], evec[att] = w, v
             cls[att] = classify(w)
+            kink[att] = nonsmooth(A[att], Ap, Am)
         converged = np.zeros(N, dtype=bool)
         converged[conv] = np.isfinite(residual_norm[conv]) & (residual_norm[conv] <= options.residual_tol)
         return TrimBatch(self.system, self.constraint_names, y, x, u, status, limit, side, limit_value,
-                         iterations, residual_norm, A, B, ev, evec, cls, converged)
+                         iterations, residual_norm, A, B, ev, evec, cls, converged, kink)
 
 
 def _mark_limit(system, idx, z, excess, above, status, limit, side, limit_value):
@@ -378,11 +386,16 @@ def _solve(J: np.ndarray, b: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     return dz, singular
 
 
-def linearize(problem: TrimProblem, x: np.ndarray, u: np.ndarray, *, rel_step: float | None = None):
+def linearize(problem: TrimProblem, x: np.ndarray, u: np.ndarray, *, rel_step: float | None = None,
+              sides: bool = False):
     """A = f_x (N, n, n) and B = f_u (N, n, m) by central differences, one batched call.
 
     Step h_j = rel_step * max(|z_j|, range_j), rel_step = eps^(1/3) by default (the
-    optimum for a central difference: truncation ~h^2, rounding ~eps/h).
+    optimum for a central difference: truncation ~h^2, rounding ~eps/h).  With ``sides``
+    also the one-sided state matrices (A_plus, A_minus) from the same evaluations: the
+    coefficient tables are piecewise linear, so at a breakpoint (alpha = 10 deg exactly, say)
+    f has a kink, A is the mean of the two one-sided Jacobians, and A_plus, A_minus show how
+    far apart they are (see ``nonsmooth``).
     """
     dyn = problem.dyn
     n, m = problem.system.n, problem.system.m
@@ -396,10 +409,36 @@ def linearize(problem: TrimProblem, x: np.ndarray, u: np.ndarray, *, rel_step: f
     zm = zp.copy()
     zp[:, idx, idx] += h
     zm[:, idx, idx] -= h
-    both = np.concatenate([zp, zm], axis=1).reshape(N * 2 * k, k)
-    F = dyn.f(both[:, :n], both[:, n:]).reshape(N, 2, k, n)
-    D = ((F[:, 0] - F[:, 1]) / (2.0 * h[:, :, None])).transpose(0, 2, 1)  # (N, n, k)
-    return D[:, :, :n], D[:, :, n:]
+    rows = [zp, zm] + ([z[:, None, :]] if sides else [])
+    both = np.concatenate(rows, axis=1).reshape(-1, k)
+    F = dyn.f(both[:, :n], both[:, n:]).reshape(N, -1, n)
+    Fp, Fm = F[:, :k], F[:, k:2 * k]
+    D = ((Fp - Fm) / (2.0 * h[:, :, None])).transpose(0, 2, 1)  # (N, n, k)
+    if not sides:
+        return D[:, :, :n], D[:, :, n:]
+    F0 = F[:, 2 * k:2 * k + 1]
+    A_plus = ((Fp - F0) / h[:, :, None]).transpose(0, 2, 1)[:, :, :n]
+    A_minus = ((F0 - Fm) / h[:, :, None]).transpose(0, 2, 1)[:, :, :n]
+    return D[:, :, :n], D[:, :, n:], A_plus, A_minus
+
+
+SMOOTH, KINK, KINK_CLASS_CHANGE = 0, 1, 2
+NONSMOOTH_NAMES = ("smooth", "kink", "kink, class differs on the two sides")
+
+
+def nonsmooth(A: np.ndarray, A_plus: np.ndarray, A_minus: np.ndarray, *, jump_tol: float = 1e-3) -> np.ndarray:
+    """0 where f is smooth at the point, 1 at a kink of the tables (one-sided Jacobians differ by
+    more than ``jump_tol`` of each column's size; a one-sided difference alone is good to ~1e-5 of
+    it), 2 where the stability class also differs between the two one-sided Jacobians."""
+    scale = np.maximum(np.abs(A).max(axis=1, keepdims=True), 1e-6)
+    jump = np.max(np.abs(A_plus - A_minus) / scale, axis=(1, 2))
+    out = np.where(jump > jump_tol, KINK, SMOOTH).astype(np.int8)
+    k = np.flatnonzero(out == KINK)
+    if k.size:
+        cp = classify(np.linalg.eigvals(A_plus[k]))
+        cm = classify(np.linalg.eigvals(A_minus[k]))
+        out[k[cp != cm]] = KINK_CLASS_CHANGE
+    return out
 
 
 def trim(aircraft: Aircraft, condition: FlightCondition, system: System | str, constraints: dict[str, float],

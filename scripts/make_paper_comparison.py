@@ -725,6 +725,15 @@ def f14_pullup() -> Figure:
     return F
 
 
+def kink_table() -> str:
+    rows = ["| figure | attainable points | on a breakpoint | class differs on the two sides |", "|---|---|---|---|"]
+    for name, p in PRESETS.items():
+        c = load(name).counts()
+        rows.append(f"| {p.figure} | {c['by_status']['attainable']} | {c['on_table_kink']} | "
+                    f"{c['class_differs_across_kink']} |")
+    return "\n".join(rows)
+
+
 # -- the extra computations -------------------------------------------------------------------
 
 def extra_computations() -> dict:
@@ -821,6 +830,16 @@ the boundary points, coloured by the variable that stopped the trim.
 - **Aircraft C, F-14** (`f14`): {html.escape(str(f14.get('aircraft_caveat', '')))}.
 - Model form: the reduced fifth-order system for Figs. 4-9 (V constant, gravity neglected), the full
   eighth-order system for Fig. 3, as in the paper.
+
+## Points on a table breakpoint
+The coefficient tables are interpolated linearly (as the data are given), so the equations have a kink
+at every breakpoint, and several of the paper's cuts lie exactly on one (alpha = 10 deg for all three
+aircraft, beta = 0 wherever aileron or rudder is deflected). There the Jacobian is not defined: aeset
+stores the mean of the two one-sided Jacobians and flags the point (`nonsmooth` in the section file).
+Where the two one-sided Jacobians give different stability classes, the marker shown is a choice, not
+a fact of the data; the paper does not say which convention it used. Counts per figure:
+
+{kink_table()}
 
 """
     body = ["## Summary: the paper's checkable statements\n", summary_table(figs), ""]

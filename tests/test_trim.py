@@ -362,3 +362,57 @@ def test_wild_guesses_never_raise_or_warn():
     assert np.all(b.status[:5] == 3)  # NaN seeds: not converged, not a crash
     # whatever it found attainable is a true equilibrium
     assert np.all(b.residual_norm[b.attainable] <= 1e-9)
+
+
+def test_stability_class_agrees_with_nonlinear_simulation():
+    """Physics, not algebra: integrate the nonlinear equations from a perturbed equilibrium.
+    A stable point's perturbation decays; a saddle's grows along its unstable eigenvector at the
+    rate of the unstable eigenvalue (checked to 2 %: the growth is measured over 3 time constants
+    with an initial size of 1e-7, where nonlinear terms are ~1e-7 relative)."""
+    from scipy.integrate import solve_ivp
+
+    prob = TrimProblem(F16, COND, REDUCED, ("alpha", "beta", "omega_v"))
+    n = REDUCED.n
+
+    def run(r, dx0, t_end):
+        f = lambda t, x: prob.dyn.f(x[None, :], r.u[None, :])[0]
+        sol = solve_ivp(f, (0.0, t_end), r.x + dx0, method="DOP853", rtol=1e-10, atol=1e-14)
+        return sol
+
+    # alpha 11 deg, between table breakpoints: at a breakpoint the equations have a kink and A
+    # (a central difference) is the mean of the two one-sided Jacobians (docs/conventions.md)
+    stable = trim(F16, COND, "reduced", {"alpha": 11 * DEG, "beta": 0.0, "omega_v": 130 * DEG})
+    assert stable.stability_class == "stable"
+    # over 6 time constants of the slowest mode the perturbation shrinks by e^-6 ~ 0.0025; allow
+    # 0.05 for the non-normal transient (eigenvectors are not orthogonal)
+    t_end = 6.0 / abs(stable.eigenvalues.real.max())
+    sol = run(stable, 1e-4 * np.ones(n), t_end)
+    assert np.linalg.norm(sol.y[:, -1] - stable.x) < 0.05 * np.linalg.norm(1e-4 * np.ones(n))
+
+    saddle = trim(F16, COND, "reduced", {"alpha": 11 * DEG, "beta": 0.0, "omega_v": 0.0})
+    assert saddle.stability_class == "saddle"
+    ev = saddle.eigenvalues
+    k = int(np.argmax(ev.real))
+    lam = ev[k].real
+    v = np.real(saddle.eigenvectors[:, k])
+    T = 3.0 / lam
+    sol = run(saddle, 1e-7 * v / np.linalg.norm(v), T)
+    growth = np.linalg.norm(sol.y[:, -1] - saddle.x) / 1e-7
+    assert growth == pytest.approx(np.exp(lam * T), rel=0.02)
+
+
+def test_table_breakpoint_is_flagged():
+    """alpha = 10 deg is a table breakpoint: f has a kink there and the one-sided Jacobians differ
+    (for the f16 at Omega_V = 0 the short period is an oscillatory stable pair just below 10 deg and a
+    real divergence just above); between breakpoints the point is smooth.  beta = 0 with zero
+    aileron and rudder is smooth in beta: the kinked tables are multiplied by zero deflections."""
+    ac = load_aircraft("f16")
+    on = trim(ac, COND, "reduced", {"alpha": 10 * DEG, "beta": 0.0, "omega_v": 0.0})
+    # beta = 0 is a breakpoint of the control-derivative tables too: stay off it
+    off = trim(ac, COND, "reduced", {"alpha": 11 * DEG, "beta": 1 * DEG, "omega_v": 20 * DEG})
+    assert on.nonsmooth == "kink, class differs on the two sides"
+    assert off.nonsmooth == "smooth"
+    # A at the kink is the mean of the Jacobians just below and just above it
+    lo = trim(ac, COND, "reduced", {"alpha": (10 - 1e-6) * DEG, "beta": 0.0, "omega_v": 0.0})
+    hi = trim(ac, COND, "reduced", {"alpha": (10 + 1e-6) * DEG, "beta": 0.0, "omega_v": 0.0})
+    assert np.allclose(on.A, 0.5 * (lo.A + hi.A), rtol=1e-3, atol=1e-4)
