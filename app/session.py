@@ -227,9 +227,12 @@ class Session:
             axes.append((h_name.value, float(h_rng.value[0]), float(h_rng.value[1]), h_n.value))
         h_name, h_rng, h_n = self.h_axes[2]
         stack = None if h_name.value == "none" else (h_name.value, float(h_rng.value[0]), float(h_rng.value[1]), h_n.value)
+        # a preset's x_cg and rotor override belong to its aircraft: another aircraft starts from
+        # its own data's values
+        same = self.h_aircraft.value == self.form.aircraft
         form = Form(aircraft=self.h_aircraft.value, system=self.h_system.value, constraints=cons,
                     altitude=float(self.h_alt.value), mach=float(self.h_mach.value), axes=axes, stack=stack,
-                    fixed={}, x_cg=self.form.x_cg, h_x=self.form.h_x)
+                    fixed={}, x_cg=self.form.x_cg if same else None, h_x=self.form.h_x if same else None)
         try:
             form.set_fixed_text(self.h_fixed.value)
         except SpecError:
