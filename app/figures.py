@@ -97,6 +97,12 @@ def point_html(section: Section, index: tuple[int, ...]) -> str:
                       f"<td>{m['damping_ratio']:.3g}</td></tr>")
         parts.append("<table class='ae'><tr><th>eigenvalue (1/s)</th><th>&omega;n (rad/s)</th>"
                      f"<th>&zeta;</th></tr>{mrows}</table>")
+    kink = int(section.data["nonsmooth"][idx]) if "nonsmooth" in section.data else 0
+    if kink:
+        more = (" and the two one-sided Jacobians give different stability classes: the class shown is "
+                "that of their mean") if kink == 2 else ""
+        parts.append("<div style='font-size:12px;color:#a15c00'>On a table breakpoint: A is the mean of the "
+                     f"one-sided Jacobians{more}.</div>")
     alts = [a for a in section.alternates if tuple(a["index"]) == idx]
     if alts:
         parts.append(f"<div style='font-size:12px'>{len(alts)} other equilibri{'um' if len(alts) == 1 else 'a'} "

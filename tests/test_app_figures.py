@@ -119,3 +119,17 @@ def test_line_figures_mark_the_events(line):
     # a Hopf point shows the pair nearest the imaginary axis: conjugates, small real part
     assert _arr(hopf.y)[0] == pytest.approx(-_arr(hopf.y)[1]) and abs(_arr(hopf.x)[0]) < 0.2
     assert "hopf" in figures.events_html(line)
+
+
+def test_point_panel_warns_on_a_table_breakpoint():
+    """f16-fig7 lies on alpha = 10 deg, a table breakpoint: the point panel says so."""
+    from aeset.engine.aircraft import DATA_DIR
+    from aeset.engine.section import Section
+    from aeset.app.figures import point_html
+
+    sec = Section.load(DATA_DIR / "sections" / "f16-fig7.h5")
+    i = int(np.flatnonzero(sec["nonsmooth"] == 2)[0])
+    assert "table breakpoint" in point_html(sec, (i,))
+    j = int(np.flatnonzero((sec["nonsmooth"] == 0) & (sec["status"] != 0))[0]) if np.any((sec["nonsmooth"] == 0) & (sec["status"] != 0)) else None
+    if j is not None:
+        assert "table breakpoint" not in point_html(sec, (j,))
