@@ -208,6 +208,21 @@ class Tab:
         self._check(self.session.select_preset(name))
         self._finish_job(timeout)
 
+    def frame_preset(self, name: str, timeout: float = 300.0) -> str:
+        """Show a preset as the gallery does; returns the panel layout for it ('section' or
+        'line').  A line preset first shows, in the scene, the preset section whose plane
+        holds the line (``host_section``), so the scene and the panel belong together."""
+        from aeset.engine.presets import get_preset
+
+        if get_preset(name).kind == "line":
+            host = host_section(name)
+            if host is not None:
+                self.show_preset(host, timeout)
+            self.show_preset(name, timeout)
+            return "line"
+        self.show_preset(name, timeout)
+        return "section"
+
     def show_spec(self, spec, timeout: float = 300.0) -> None:
         from .form import Form, check_limits
 
@@ -233,6 +248,37 @@ class Tab:
 
     def close(self) -> None:
         self.page.close()
+
+
+def host_section(line_preset: str) -> str | None:
+    """The first section preset whose plane holds the line preset's line: same aircraft,
+    system, constraints and flight condition; the line's axis is one of its axes and each of
+    the line's fixed values is the section's fixed value or inside its other axis."""
+    from aeset.engine.presets import PRESETS
+
+    line = PRESETS[line_preset].spec
+    along = line.axes[0].name
+    for name, p in PRESETS.items():
+        s = p.spec
+        if p.kind != "section" or len(s.axes) != 2 or (s.aircraft, s.system, tuple(s.constraints)) != \
+                (line.aircraft, line.system, tuple(line.constraints)):
+            continue
+        if (s.altitude, s.mach, s.x_cg, s.h_x) != (line.altitude, line.mach, line.x_cg, line.h_x):
+            continue
+        names = [a.name for a in s.axes]
+        if along not in names:
+            continue
+        other = s.axes[1 - names.index(along)]
+        fixed = dict(s.fixed)
+        ok = True
+        for k, v in line.fixed:
+            if k == other.name:
+                ok &= min(other.start, other.stop) - 1e-12 <= v <= max(other.start, other.stop) + 1e-12
+            else:
+                ok &= k in fixed and abs(fixed[k] - v) < 1e-12
+        if ok:
+            return name
+    return None
 
 
 def click_values(session, values) -> tuple[int, ...]:
@@ -460,13 +506,10 @@ def run(args) -> Path:
         tab = studio.open_tab()
         tab.wait_rendered(60)  # the default section first: a later change is then a change
         if args.preset:
-            tab.show_preset(args.preset, args.timeout)
+            mode = tab.frame_preset(args.preset, args.timeout)
         else:
             tab.show_spec(spec, args.timeout)
-        mode = "section"
-        if tab.session.line is not None and (args.preset and len(_preset_axes(args.preset)) == 1 or
-                                             spec is not None and len(spec.axes) == 1):
-            mode = "line"
+            mode = "line" if len(spec.axes) == 1 else "section"
         if args.click is not None:
             if mode == "line":
                 raise ShotError("--click needs a section, not a line")
@@ -474,12 +517,6 @@ def run(args) -> Path:
             mode = "point"
         tab.layout(mode)
         return tab.screenshot(args.output, 60)
-
-
-def _preset_axes(name):
-    from aeset.engine.presets import get_preset
-
-    return get_preset(name).spec.axes
 
 
 def main(argv=None) -> int:
