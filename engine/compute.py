@@ -37,9 +37,9 @@ from .constraints import PARAMETERS, validate_names
 from .equations import SYSTEMS, UNITS
 from .errors import AesetError, SpecError
 from .section import Axis, Section
-from .stability import NOT_CLASSIFIED, classify, unstable_counts
+from .stability import classify
 from .trim import (ATTAINABLE, CONTROL_SATURATED, STATE_OUTSIDE, STATUS_NAMES, TrimOptions, TrimProblem,
-                   linearize, nonsmooth)
+                   empty_linearization, fill_linearization, linearize)
 from .units import DEG, display_value
 
 CONDITION_AXES = ("altitude", "mach")
@@ -473,30 +473,19 @@ def _assemble(grid: _Grid, st: _State, ac: Aircraft, spec: SectionSpec, alternat
     P = grid.P
     x = np.full((P, n), np.nan)
     u = np.full((P, m), np.nan)
-    A = np.full((P, n, n), np.nan)
-    B = np.full((P, n, m), np.nan)
-    ev = np.full((P, n), np.nan + 0j)
-    evec = np.full((P, n, n), np.nan + 0j)
-    cls = np.full(P, NOT_CLASSIFIED, dtype=np.int8)
-    kink = np.zeros(P, dtype=np.int8)
+    lin = empty_linearization(P, n, m)
     att = np.flatnonzero(st.status == ATTAINABLE)
     for g in np.unique(grid.group[att]) if att.size else []:
         i = att[grid.group[att] == g]
-        xa, ua = st.z[i, :n], st.z[i, n:]
-        Ai, Bi, Ap, Am = linearize(grid.problems[g], xa, ua, sides=True)
-        w, v = np.linalg.eig(Ai)
-        x[i], u[i], A[i], B[i], ev[i], evec[i] = xa, ua, Ai, Bi, w, v
-        cls[i] = classify(w)
-        kink[i] = nonsmooth(Ai, Ap, Am)
+        x[i], u[i] = st.z[i, :n], st.z[i, n:]
+        fill_linearization(lin, i, grid.problems[g], x[i], u[i])
     shape = grid.shape
     data = {
-        "x": x.reshape(shape + (n,)), "u": u.reshape(shape + (m,)), "A": A.reshape(shape + (n, n)),
-        "B": B.reshape(shape + (n, m)), "eigenvalues": ev.reshape(shape + (n,)),
-        "eigenvectors": evec.reshape(shape + (n, n)), "stability": cls.reshape(shape),
+        "x": x.reshape(shape + (n,)), "u": u.reshape(shape + (m,)),
+        **{k: v.reshape(shape + v.shape[1:]) for k, v in lin.items()},
         "status": st.status.reshape(shape), "limit": st.limit.reshape(shape),
         "limit_side": st.limit_side.reshape(shape), "limit_value": st.limit_value.reshape(shape),
         "iterations": st.iterations.reshape(shape), "residual_norm": st.residual_norm.reshape(shape),
-        "nonsmooth": kink.reshape(shape),
     }
     alts = []
     for a in alternates:

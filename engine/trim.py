@@ -340,23 +340,15 @@ class TrimProblem:
                 F = self.residual(z[stopped], y[stopped])
             residual_norm[stopped] = np.max(np.abs(F), axis=1)
         x, u = z[:, :n].copy(), z[:, n:].copy()
-        A = np.full((N, n, n), np.nan)
-        B = np.full((N, n, m), np.nan)
-        ev = np.full((N, n), np.nan + 0j)
-        evec = np.full((N, n, n), np.nan + 0j)
-        cls = np.full(N, NOT_CLASSIFIED, dtype=np.int8)
-        kink = np.zeros(N, dtype=np.int8)
+        lin = empty_linearization(N, n, m)
         att = np.flatnonzero(status == ATTAINABLE)
         if linearize_result and att.size:
-            A[att], B[att], Ap, Am = linearize(self, x[att], u[att], sides=True)
-            w, v = np.linalg.eig(A[att])
-            ev[att], evec[att] = w, v
-            cls[att] = classify(w)
-            kink[att] = nonsmooth(A[att], Ap, Am)
+            fill_linearization(lin, att, self, x[att], u[att])
         converged = np.zeros(N, dtype=bool)
         converged[conv] = np.isfinite(residual_norm[conv]) & (residual_norm[conv] <= options.residual_tol)
         return TrimBatch(self.system, self.constraint_names, y, x, u, status, limit, side, limit_value,
-                         iterations, residual_norm, A, B, ev, evec, cls, converged, kink)
+                         iterations, residual_norm, lin["A"], lin["B"], lin["eigenvalues"], lin["eigenvectors"],
+                         lin["stability"], converged, lin["nonsmooth"])
 
 
 def _mark_limit(system, idx, z, excess, above, status, limit, side, limit_value):
@@ -420,6 +412,23 @@ def linearize(problem: TrimProblem, x: np.ndarray, u: np.ndarray, *, rel_step: f
     A_plus = ((Fp - F0) / h[:, :, None]).transpose(0, 2, 1)[:, :, :n]
     A_minus = ((F0 - Fm) / h[:, :, None]).transpose(0, 2, 1)[:, :, :n]
     return D[:, :, :n], D[:, :, n:], A_plus, A_minus
+
+
+def empty_linearization(N: int, n: int, m: int) -> dict[str, np.ndarray]:
+    """NaN / unclassified arrays for N points: A, B, eigenvalues, eigenvectors, stability, nonsmooth."""
+    return {"A": np.full((N, n, n), np.nan), "B": np.full((N, n, m), np.nan),
+            "eigenvalues": np.full((N, n), np.nan + 0j), "eigenvectors": np.full((N, n, n), np.nan + 0j),
+            "stability": np.full(N, NOT_CLASSIFIED, dtype=np.int8), "nonsmooth": np.zeros(N, dtype=np.int8)}
+
+
+def fill_linearization(out: dict, idx: np.ndarray, problem: "TrimProblem", x: np.ndarray, u: np.ndarray) -> None:
+    """Linearise the equilibria (x, u) and write A, B, eigen-decomposition, class and the
+    breakpoint flag into rows idx of ``out`` (from ``empty_linearization``)."""
+    A, B, Ap, Am = linearize(problem, x, u, sides=True)
+    w, v = np.linalg.eig(A)
+    out["A"][idx], out["B"][idx], out["eigenvalues"][idx], out["eigenvectors"][idx] = A, B, w, v
+    out["stability"][idx] = classify(w)
+    out["nonsmooth"][idx] = nonsmooth(A, Ap, Am)
 
 
 SMOOTH, KINK, KINK_CLASS_CHANGE = 0, 1, 2
