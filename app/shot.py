@@ -132,6 +132,32 @@ class Tab:
                                " return [c.left, c.top]; }")
         return float(r[0]), float(r[1])
 
+    def grid_pixel(self, index) -> tuple[float, float]:
+        """Page pixel where grid point ``index`` of the shown section is drawn, from the camera
+        the browser reported to the server."""
+        from . import scene
+
+        sec = self.session.section
+        k = index[2] if len(index) == 3 else 0
+        p = scene.layout_for(sec).positions(np.array([index[0]]), np.array([index[1]]), k)
+        x, y = project(self.session.client.camera, p)[0]
+        ox, oy = self.canvas_origin()
+        return ox + float(x), oy + float(y)
+
+    def click_grid(self, index, timeout: float = 10.0) -> None:
+        """A real mouse click on grid point ``index`` in the canvas; waits until the server
+        selected a point."""
+        with self.session.lock:
+            self.session.selected = None  # so the wait below sees this click's selection
+        x, y = self.grid_pixel(index)
+        self.page.mouse.click(x, y)
+        t0 = time.monotonic()
+        while self.session.selected is None:
+            if time.monotonic() - t0 > timeout:
+                raise ShotError(f"the click at ({x:.0f}, {y:.0f}) selected nothing within {timeout:.0f} s "
+                                f"({self.session.message})")
+            time.sleep(0.03)
+
     def scene_markers(self) -> int:
         box = self.scene_box()
         rgb = decode_png(self.page.screenshot(clip=box))
