@@ -94,7 +94,10 @@ class Session:
         gui = self.client.gui
         self.client.scene.set_up_direction("+z")
         self.client.scene.configure_environment_map(hdri=None)
-        self.client.scene.configure_default_lights(True, cast_shadow=False)
+        # markers are flat shapes: a white ambient light of intensity 1 shows each one in exactly
+        # its legend colour (directional lights made them pale, depending on the view)
+        self.client.scene.configure_default_lights(False, cast_shadow=False)
+        self.client.scene.add_light_ambient("/ambient", color=(255, 255, 255), intensity=1.0)
         # status line, progress and Cancel on top, always in view; then the legend and the
         # clicked point (what one reads), then the choices
         self.h_msg = gui.add_html("", order=1)

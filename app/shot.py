@@ -158,10 +158,14 @@ class Tab:
                                 f"({self.session.message})")
             time.sleep(0.03)
 
-    def scene_markers(self) -> int:
+    def scene_markers(self, png: bytes | None = None) -> int:
+        """Marker pixels in the scene part of ``png`` (a full-page screenshot; a new one if None).
+        Counting on the very screenshot that is returned matters: markers arriving between two
+        screenshots must not let an earlier, marker-less one through."""
         box = self.scene_box()
-        rgb = decode_png(self.page.screenshot(clip=box))
-        rgb = rgb.copy()
+        rgb = decode_png(png if png is not None else self.page.screenshot())
+        x0, y0 = int(round(box["x"])), int(round(box["y"]))
+        rgb = rgb[y0:y0 + int(box["height"]), x0:x0 + int(box["width"])].copy()
         rgb[-110:, :110] = 255  # the orientation gizmo, bottom left
         return marker_pixels(rgb)
 
@@ -180,7 +184,7 @@ class Tab:
         prev = None
         while True:
             png = self.page.screenshot()
-            if png == prev and (min_markers <= 0 or self.scene_markers() >= min_markers):
+            if png == prev and (min_markers <= 0 or self.scene_markers(png) >= min_markers):
                 return png
             prev = png
             if time.monotonic() - t0 > timeout:
