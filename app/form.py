@@ -1,7 +1,7 @@
 """The panel's choices in display units (degrees, deg/s, m, Mach) and their SectionSpec.
 
 Pure: ``Form.from_spec`` and ``Form.to_spec`` convert between what the panel shows and the
-engine's SI spec; ``check_limits`` refuses grids beyond what the explorer draws smoothly.
+engine's SI spec; ``check_limits`` refuses grids beyond the explorer's limits.
 """
 from __future__ import annotations
 
@@ -14,9 +14,11 @@ from aeset.engine.constraints import PARAMETERS, PAPER_SETS
 from aeset.engine.errors import SpecError
 from aeset.engine.units import display_value
 
-# Explorer limits.  Batched marker meshes orbit smoothly up to ~10k instances in software
-# GL (viser-notes), so a section or stack is capped at MAX_POINTS grid points; a stack at
-# MAX_LAYERS slices so each layer stays readable.
+# Explorer limits.  Measured by bench/app_orbit.py (headless Chromium, software WebGL, real
+# mouse drag): a section orbits at >= 15 fps up to about 55 x 55 (40 x 40: 28 fps; 70 x 70:
+# 14-18 fps; 100 x 100: 9.5 fps).  The default, 40 x 40, is below that; larger grids up to
+# MAX_POINTS are allowed (they compute and click fine, they only orbit more slowly); a stack
+# has at most MAX_LAYERS slices so each layer stays readable.
 MAX_PER_AXIS = 100
 MAX_POINTS = 10_000
 MAX_LAYERS = 12
