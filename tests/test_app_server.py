@@ -232,3 +232,20 @@ def test_cli_starts_and_prints_the_url(tmp_path):
     finally:
         p.terminate()
         p.wait(10)
+
+
+def test_png_export_through_kaleido(tab):
+    """PNG export renders through kaleido with the system chromium: a real PNG of the spectrum."""
+    import os
+    import shutil
+
+    if not shutil.which("chromium") and os.environ.get("CI") != "true":
+        pytest.skip("PNG export needs chromium (apt-get install chromium)")
+    client, s = tab
+    s.click_point(20, 20)
+    n = client.count()
+    assert s.export_figure("spectrum", "png").startswith("sent spectrum.png")
+    name, size = s.last_download
+    assert name == "spectrum.png" and size > 5_000
+    _, m = client.wait_for(lambda m: m["type"] == "FileTransferStartDownload", since=n)
+    assert m["filename"] == "spectrum.png"
