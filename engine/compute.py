@@ -238,8 +238,10 @@ class _Grid:
         self.y = y
         k = self.system.n + self.system.m
         self.k = k
-        self.lower = self.problems[0].lower.copy()
-        self.upper = self.problems[0].upper.copy()
+        # the region X x U: V's interval depends on the speed of sound, so over several flight
+        # conditions this is the union (each point is judged against its own condition's region)
+        self.lower = np.min([p.lower for p in self.problems], axis=0)
+        self.upper = np.max([p.upper for p in self.problems], axis=0)
         self.range = self.problems[0].range
 
     def solve(self, idx: np.ndarray, z0: np.ndarray | None, options: TrimOptions):
@@ -284,7 +286,7 @@ class _State:
         self.converged = np.zeros(P, dtype=bool)
         self.attempted = np.zeros(P, dtype=bool)
 
-    def store(self, idx, r, *, accept_all=True):
+    def store(self, idx, r):
         """Store results; a failure never overwrites an earlier converged solution."""
         keep = r["converged"] | ~self.converged[idx]
         self.attempted[idx] = True

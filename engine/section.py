@@ -50,7 +50,7 @@ VARIABLES = {
     "limit": ((), np.int8, "index", "index into states + controls of the limiting variable, -1 none"),
     "limit_side": ((), np.int8, "1", "-1 min, +1 max, 0 none"),
     "limit_value": ((), float, "SI", "value the limiting variable had (required or reached)"),
-    "iterations": ((), np.int16, "1", "Newton iterations"),
+    "iterations": ((), np.int16, "1", "Newton iterations, summed over every attempt at the point"),
     "residual_norm": ((), float, "SI", "max |f, g - y| at the final iterate"),
     "nonsmooth": ((), np.int8, "code", "0 smooth; 1 on a table kink (A is the mean of the one-sided "
                   "Jacobians); 2 on a kink where the stability class differs between the two sides"),
