@@ -100,6 +100,12 @@ class DataDoc:
             raise self.fail(f"{fld}.data", f"shape {data.shape} does not match axes {list(axes)} of shape {shape}")
         return bps, data
 
+    def lookup(self, name: str, axes: tuple[str, ...] | str):
+        """``tables.<name>`` as a validated Table1D/2D/3D on the named axes (one name or a tuple)."""
+        from .tables import make_table
+
+        return make_table(*self.table(name, (axes,) if isinstance(axes, str) else tuple(axes)))
+
     def _array(self, fld: str, v: Any) -> np.ndarray:
         try:
             arr = np.asarray(v, dtype=float)

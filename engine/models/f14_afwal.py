@@ -23,7 +23,6 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..tables import Table1D, Table2D
 from ..units import DEG
 from .f18_harv import density_lapse_thrust
 
@@ -35,14 +34,8 @@ _T1 = ("DCMB0", "CMDS1", "CMDS2", "ClDS1", "ClDS2", "CdDS1", "CdDS2", "CMQ", "Cy
 
 class F14Afwal:
     def __init__(self, d, geometry):
-        self.t2 = {}
-        for name in _T2:
-            (b0, b1), data = d.table(name, (f"alpha_deg_{name}", "beta_deg"))
-            self.t2[name] = Table2D(b0, b1, data)
-        self.t1 = {}
-        for name in _T1:
-            (b0,), data = d.table(name, (f"alpha_deg_{name}",))
-            self.t1[name] = Table1D(b0, data)
+        self.t2 = {name: d.lookup(name, (f"alpha_deg_{name}", "beta_deg")) for name in _T2}
+        self.t1 = {name: d.lookup(name, (f"alpha_deg_{name}",)) for name in _T1}
         self.c = {k: d.number(f"constants.{k}") for k in (
             "stab_break_deg", "dCn_ds_sine_factor", "thrust_max_sl", "thrust_density_exponent",
             "thrust_ceiling_m", "thrust_ceiling_scale_m")}

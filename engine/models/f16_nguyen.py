@@ -24,8 +24,6 @@ from __future__ import annotations
 import numpy as np
 
 from .stevens_lewis_engine import StevensLewisEngine
-from ..tables import Table1D, Table2D
-from ..tables3d import Table3D
 from ..units import DEG, FT, LBF
 
 _RAD2DEG = 1.0 / DEG
@@ -36,18 +34,7 @@ class F16Nguyen:
     def __init__(self, d, geometry):
         A1, A2, B, E1, E2 = "alpha1_deg", "alpha2_deg", "beta1_deg", "dh1_deg", "dh2_deg"
 
-        def t3(name, axes):
-            bps, data = d.table(name, axes)
-            return Table3D(*bps, data)
-
-        def t2(name, axes):
-            (b0, b1), data = d.table(name, axes)
-            return Table2D(b0, b1, data)
-
-        def t1(name, axis):
-            (b0,), data = d.table(name, (axis,))
-            return Table1D(b0, data)
-
+        t1 = t2 = t3 = d.lookup
         self.Cx = t3("Cx", (E1, B, A1))
         self.Cz = t3("Cz", (E1, B, A1))
         self.Cm = t3("Cm", (E1, B, A1))
@@ -58,12 +45,12 @@ class F16Nguyen:
         self.r30 = {k: t2(f"{k}_r30", (B, A1)) for k in ("Cy", "Cn", "Cl")}
         self.a20 = {k: t2(f"{k}_a20", (B, A1)) for k in ("Cy", "Cn", "Cl")}
         self.a20_lef = {k: t2(f"{k}_a20_lef", (B, A2)) for k in ("Cy", "Cn", "Cl")}
-        self.damp = {k: t1(k, A1) for k in _DAMPING}
-        self.damp_lef = {k: t1(f"delta_{k}_lef", A2) for k in _DAMPING}
-        self.dCnbeta = t1("delta_Cnbeta", A1)
-        self.dClbeta = t1("delta_Clbeta", A1)
-        self.dCm = t1("delta_Cm", A1)
-        self.eta_el = t1("eta_el", E1)
+        self.damp = {k: t1(k, (A1,)) for k in _DAMPING}
+        self.damp_lef = {k: t1(f"delta_{k}_lef", (A2,)) for k in _DAMPING}
+        self.dCnbeta = t1("delta_Cnbeta", (A1,))
+        self.dClbeta = t1("delta_Clbeta", (A1,))
+        self.dCm = t1("delta_Cm", (A1,))
+        self.eta_el = t1("eta_el", (E1,))
         self.c = {k: d.number(f"constants.{k}") for k in (
             "aileron_norm_deg", "rudder_norm_deg", "lef_max_deg", "lef_alpha_gain", "lef_qbar_ps_gain",
             "lef_offset_deg", "qbar_over_ps_per_mach2", "lef_table_alpha_max_deg")}

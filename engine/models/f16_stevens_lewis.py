@@ -16,7 +16,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..tables import Table1D, Table2D, locate
+from ..tables import locate
 from ..units import DEG
 from .stevens_lewis_engine import StevensLewisEngine
 
@@ -30,24 +30,17 @@ class F16StevensLewis:
         # all tables on one axis name share its breakpoints (DataDoc.breakpoints), so locate()
         # on the first table's breakpoints is valid for the others
 
-        def t2(name, axes):
-            (b0, b1), data = d.table(name, axes)
-            return Table2D(b0, b1, data)
-
-        def t1(name, axis):
-            (b0,), data = d.table(name, (axis,))
-            return Table1D(b0, data)
-
+        t2 = t1 = d.lookup
         self.CX = t2("CX", (E, A))
         self.CM = t2("CM", (E, A))
-        self.CZa = t1("CZ", A)
+        self.CZa = t1("CZ", (A,))
         self.Cl = t2("Cl", (AB, A))
         self.Cn = t2("Cn", (AB, A))
         self.dCl_dail = t2("dCl_dail", (B, A))
         self.dCl_drud = t2("dCl_drud", (B, A))
         self.dCn_dail = t2("dCn_dail", (B, A))
         self.dCn_drud = t2("dCn_drud", (B, A))
-        self.damping = {k: t1(k, A) for k in _DAMPING}
+        self.damping = {k: t1(k, (A,)) for k in _DAMPING}
         self.engine = StevensLewisEngine(d)
         c = {k: d.number(f"constants.{k}") for k in (
             "CY_beta_per_deg", "CY_aileron", "CY_rudder", "CZ_elevator", "aileron_norm_deg",

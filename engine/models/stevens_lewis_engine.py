@@ -8,7 +8,6 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..tables import Table2D
 from ..units import FT, LBF
 
 
@@ -16,11 +15,7 @@ class StevensLewisEngine:
     """Steady-state Stevens & Lewis engine: throttle -> power (tgear) -> thrust blend of tables."""
 
     def __init__(self, d):
-        def t2(name):
-            (b0, b1), data = d.table(name, ("mach", "altitude_ft"))
-            return Table2D(b0, b1, data)
-
-        self.tables = {k: t2(f"thrust_{k}_lbf") for k in ("idle", "mil", "max")}
+        self.tables = {k: d.lookup(f"thrust_{k}_lbf", ("mach", "altitude_ft")) for k in ("idle", "mil", "max")}
         self.c = {k: d.number(f"constants.{k}") for k in (
             "power_breakpoint_throttle", "power_slope_low", "power_slope_high", "power_offset_high",
             "power_mil_percent")}
