@@ -196,26 +196,61 @@ def _events_on(fig, events, name, row=None, col=None):
         fig.add_vline(x=float(_disp(name, [e["value"]])[0]), line=dict(color=color, width=1, dash="dot"), **kw)
 
 
+def control_limits(line: Section) -> dict[str, tuple[float, float]]:
+    """Each control's (min, max) in radians (throttle 0..1) from the trim region the line was
+    computed in (attrs region_lower/upper: states then controls); {} if not stored."""
+    lo, hi = line.attrs.get("region_lower"), line.attrs.get("region_upper")
+    n = len(line.states)
+    if lo is None or hi is None or len(lo) != n + len(line.controls) or len(hi) != len(lo):
+        return {}
+    return {c: (float(lo[n + k]), float(hi[n + k])) for k, c in enumerate(line.controls)}
+
+
 def line_controls_figure(line: Section) -> go.Figure:
-    """Trim controls against the line's parameter, one panel per control, events as dotted
-    vertical lines (Hopf red, real crossing blue, saturation orange)."""
+    """Trim controls against the line's parameter: one plot per display unit (the surfaces in
+    deg; throttle, if any, below), each control a coloured line (the boundary colours of the
+    scene) with its min and max limits as dashed horizontal lines of its colour, and the
+    events as dotted vertical lines (Hopf red, real crossing blue, saturation orange).
+    Narrow panels read it: one y title per plot, the controls named in a legend."""
     ax = line.axes[0]
     s = _disp(ax.name, ax.values)
-    m = len(line.controls)
-    fig = make_subplots(rows=m, cols=1, shared_xaxes=True, vertical_spacing=0.04)
+    groups: dict[str, list[int]] = {}
     for c, name in enumerate(line.controls):
-        fig.add_trace(go.Scatter(x=s, y=_disp(name, line["u"][:, c]), mode="lines+markers", name=name,
-                                 marker=dict(size=3), line=dict(width=1.5)), row=c + 1, col=1)
-        fig.update_yaxes(title_text=axis_title(name), row=c + 1, col=1)
-        _events_on(fig, line.events, ax.name, row=c + 1, col=1)
-    for e in line.events:
-        color, symbol = EVENT_STYLE.get(e["type"], ("#000", "x"))
-        fig.add_trace(go.Scatter(x=[float(_disp(ax.name, [e["value"]])[0])], y=[None], name=e["label"], mode="markers",
-                                 marker=dict(color=color, symbol=symbol), showlegend=False), row=1, col=1)
-    fig.update_xaxes(title_text=axis_title(ax.name), row=m, col=1)
-    fig.update_layout(title=dict(text="Trim controls along the line", x=0.02), showlegend=False,
-                      height=120 + 120 * m, **_LAYOUT)
+        groups.setdefault(display_value(name, 1.0)[1].strip(), []).append(c)
+    units = list(groups)
+    rows = len(units)
+    heights = [0.75, 0.25] if rows == 2 else None
+    fig = make_subplots(rows=rows, cols=1, shared_xaxes=True, vertical_spacing=0.06, row_heights=heights)
+    limits = control_limits(line)
+    for r, unit in enumerate(units, start=1):
+        for k, c in enumerate(groups[unit]):
+            name = line.controls[c]
+            color = _rgb(LIMIT_COLORS.get(name, (60, 60, 60)))
+            fig.add_trace(go.Scatter(x=s, y=_disp(name, line["u"][:, c]), mode="lines", name=name,
+                                     # later ones thinner: coinciding controls (two zeros) stay visible
+                                     line=dict(width=max(3.0 - 0.8 * k, 1.2), color=color),
+                                     hovertemplate=f"{name} %{{y:.4g}}<br>{ax.name} %{{x:.4g}}<extra></extra>"),
+                          row=r, col=1)
+            if name in limits:
+                for side, v in zip(("min", "max"), limits[name]):
+                    fig.add_hline(y=float(_disp(name, [v])[0]), line=dict(color=color, width=1, dash="dash"),
+                                  opacity=0.7, name=f"{name} {side}", row=r, col=1)
+        fig.update_yaxes(title_text=f"control ({unit})" if unit else line.controls[groups[unit][0]],
+                         title_standoff=4, row=r, col=1)
+        _events_on(fig, line.events, ax.name, row=r, col=1)
+    fig.update_xaxes(title_text=axis_title(ax.name), row=rows, col=1)
+    layout = dict(_LAYOUT, margin=dict(l=50, r=10, t=72, b=40))
+    fig.update_layout(title=dict(text="Trim controls along the line", x=0.02, y=0.98, yanchor="top"),
+                      showlegend=True,
+                      legend=dict(orientation="h", x=-0.15, xanchor="left", y=1.03, yanchor="bottom",
+                                  font=dict(size=10), itemwidth=30),
+                      **layout)
     return fig
+
+
+def _two_lines(title: str) -> str:
+    """'omega_v (deg/s)' -> 'omega_v<br>(deg/s)': a colourbar title that fits a narrow panel."""
+    return title.replace(" (", "<br>(", 1)
 
 
 def eigen_locus_figure(line: Section) -> go.Figure:
@@ -230,9 +265,11 @@ def eigen_locus_figure(line: Section) -> go.Figure:
     ys = ev[att].imag.ravel()
     ps = np.repeat(s[att], n)
     fig = go.Figure()
-    fig.add_trace(go.Scatter(x=xs, y=ys, mode="markers", name="locus",
+    fig.add_trace(go.Scatter(x=xs, y=ys, mode="markers", name="locus", showlegend=False,
                              marker=dict(size=4, color=ps, colorscale="Viridis", showscale=True,
-                                         colorbar=dict(title=dict(text=axis_title(ax.name), side="right"), thickness=10)),
+                                         colorbar=dict(title=dict(text=_two_lines(axis_title(ax.name)), side="top",
+                                                                    font=dict(size=10)),
+                                                         thickness=10, x=1.0, xpad=4, len=0.9)),
                              hovertemplate=f"%{{x:.4g}} + %{{y:.4g}}j<br>{ax.name} %{{marker.color:.4g}}<extra></extra>"))
     for e in line.events:
         color, symbol = EVENT_STYLE.get(e["type"], ("#000", "x"))

@@ -178,6 +178,85 @@ def boundary_points(section: Section, layout: Layout, layer: int = 0):
     return layout.positions(i, j, layer), colors, groups
 
 
+LINE_COLOR = (0, 0, 0)  # a line's points over the section
+
+
+def _same(a, b, tol=1e-9) -> bool:
+    if a is None or b is None:
+        return a is None and b is None
+    try:
+        return abs(float(a) - float(b)) <= tol * max(1.0, abs(float(a)), abs(float(b)))
+    except (TypeError, ValueError):
+        return a == b
+
+
+def line_in_section(section: Section, line: Section) -> int | None:
+    """The layer of ``section`` whose plane holds ``line`` (a 1-axis Section), or None.
+
+    Same aircraft, system, constraints, flight condition, x_cg and rotor; the line runs along
+    one of the two in-plane axes; its fixed value of the other in-plane axis lies inside that
+    axis; each of the section's fixed values is the line's; a stack's axis value is a layer's.
+    """
+    if len(line.shape) != 1 or len(section.shape) not in (2, 3):
+        return None
+    sa, la = section.attrs, line.attrs
+    if (sa.get("aircraft"), sa.get("system"), tuple(sa.get("constraints") or ())) != \
+            (la.get("aircraft"), la.get("system"), tuple(la.get("constraints") or ())):
+        return None
+    sc, lc = sa.get("condition") or {}, la.get("condition") or {}
+    if not all(_same(sc.get(k), lc.get(k)) for k in ("altitude", "mach")):
+        return None
+    if not (_same(sa.get("x_cg"), la.get("x_cg")) and _same(sa.get("h_x"), la.get("h_x"))):
+        return None
+    along = line.axes[0].name
+    names = [a.name for a in section.axes[:2]]
+    if along not in names:
+        return None
+    lfixed = dict(la.get("fixed") or {})
+    other = section.axes[1 - names.index(along)]
+    v = lfixed.get(other.name)
+    lo, hi = float(np.min(other.values)), float(np.max(other.values))
+    if v is None or not lo - 1e-9 <= float(v) <= hi + 1e-9:
+        return None
+    for k, sv in (sa.get("fixed") or {}).items():
+        if k not in lfixed or not _same(lfixed[k], sv):
+            return None
+    if len(section.shape) == 2:
+        return 0
+    stack = section.axes[2]
+    v = lfixed.get(stack.name)
+    if v is None:
+        return None
+    hits = [k for k, sv in enumerate(stack.values) if _same(sv, v)]
+    return hits[0] if hits else None
+
+
+def line_points(section: Section, layout: Layout, line: Section):
+    """Where ``line``'s points lie over the section: (positions (N, 3), attainable (N,) bool),
+    only the points inside the section's ranges, at their exact values (not rounded to grid
+    nodes); None if the section's plane does not hold the line (``line_in_section``)."""
+    k = line_in_section(section, line)
+    if k is None:
+        return None
+    along = line.axes[0].name
+    names = [a.name for a in section.axes[:2]]
+    d = names.index(along)
+    fixed = dict(line.attrs.get("fixed") or {})
+    coords = [None, None]
+    coords[d] = np.asarray(line.axes[0].values, dtype=float)
+    coords[1 - d] = np.full(coords[d].shape, float(fixed[names[1 - d]]))
+    frac = []
+    inside = np.ones(coords[d].shape, dtype=bool)
+    for c, ax in zip(coords, section.axes[:2]):
+        v0, v1 = float(ax.values[0]), float(ax.values[-1])
+        f = (c - v0) / (v1 - v0) if v1 != v0 else np.zeros_like(c)
+        inside &= (f >= -1e-9) & (f <= 1 + 1e-9)
+        frac.append(f)
+    pos = np.stack([frac[0] * layout.extent, frac[1] * layout.extent, np.full(frac[0].shape, layout.z(k))], axis=1)
+    att = np.asarray(line["status"]) == 0
+    return pos[inside], att[inside]
+
+
 # -- marker meshes (unit radius, in the xy plane, facing +z) ------------------------------
 
 def _polygon(n: int, r: float = 1.0, phase: float = 0.0):
@@ -309,5 +388,5 @@ def status_text(section: Section, index: tuple[int, ...]) -> str:
 
 
 __all__ = ["Layout", "layout_for", "MarkerSet", "class_markers", "unattainable_points", "boundary_points",
-           "marker_mesh", "axis_ticks", "axis_title", "nice_ticks", "status_text", "CLASS_SHAPES",
+           "marker_mesh", "axis_ticks", "line_in_section", "line_points", "LINE_COLOR", "axis_title", "nice_ticks", "status_text", "CLASS_SHAPES",
            "CLASS_COLORS", "LIMIT_COLORS", "UNATTAINABLE_COLOR", "EXTENT"]

@@ -75,6 +75,7 @@ class Session:
         self._syncing = False
         self._scene_handles: list = []
         self._pick_handle = None
+        self._line_handles: list = []
         self._layer_folder = None
         self._layer_boxes: list = []
         self._camera_layers = 0
@@ -86,7 +87,7 @@ class Session:
     def say(self, text: str, *, error: bool = False) -> str:
         self.message, self.error = text, error
         color = "#c0392b" if error else "#555"
-        self.h_msg.content = f"<div style='font-size:12px;color:{color}'>{_esc(text)}</div>"
+        self.h_msg.content = f"<div style='font-size:12px;color:{color};padding:0 10px'>{_esc(text)}</div>"
         return text
 
     # -- panel --------------------------------------------------------------------------
@@ -141,10 +142,10 @@ class Session:
             self.h_point = gui.add_html("<small>Click a marker in the scene.</small>")
             self.h_spectrum = gui.add_plotly(figures.spectrum_figure([]), aspect=1.2)
         with gui.add_folder("Line", order=40, expand_by_default=False):
-            self.h_line_axis = gui.add_dropdown("Along", ("axis 1", "axis 2"), initial_value="axis 2")
+            self.h_line_axis = gui.add_dropdown("Direction", ("along axis 1", "along axis 2"), initial_value="along axis 2")
             self.h_line_go = gui.add_button("Line through the clicked point")
             self.h_events = gui.add_html("")
-            self.h_line_u = gui.add_plotly(figures.spectrum_figure([]), aspect=0.8, visible=False)
+            self.h_line_u = gui.add_plotly(figures.spectrum_figure([]), aspect=1.1, visible=False)
             self.h_line_ev = gui.add_plotly(figures.spectrum_figure([]), aspect=1.1, visible=False)
         with gui.add_folder("Export", order=50, expand_by_default=False):
             self.h_h5 = gui.add_button("Section as HDF5")
@@ -418,6 +419,7 @@ class Session:
             self.layer = min(self.layer, n_layers - 1) if n_layers > 1 else 0
             self.layers_visible = [True] * n_layers
         self._build_layer_controls(section)
+        self._sync_line_axis(section)
         self.redraw()
         self._update_info()
         self.figure_cache["stability map"] = figures.stability_map_figure(section, self.layer, legend=False)
@@ -546,6 +548,40 @@ class Session:
             self._aim_camera(lay)
         if self.selected is not None:
             self._draw_pick(self.selected)
+        self._draw_line()
+
+    def _draw_line(self) -> None:
+        """The shown line's points over the section (black dots joined by a thin polyline
+        where consecutive points are attainable), if the shown section's plane holds the line
+        and that layer is drawn; otherwise nothing (an earlier drawing is removed)."""
+        for h in self._line_handles:
+            h.remove()
+        self._line_handles = []
+        sec, line = self.section, self.line
+        if sec is None or line is None:
+            return
+        lay = scene.layout_for(sec)
+        got = scene.line_points(sec, lay, line)
+        if got is None:
+            return
+        k = scene.line_in_section(sec, line)
+        if not self.layers_visible[k] or (bool(self.h_only.value) and k != self.layer):
+            return
+        pos, att = got
+        pos = pos.copy()
+        pos[:, 2] += 0.03  # over the markers
+        r = lay.marker_radius
+        sc = self.client.scene
+        pair = att[:-1] & att[1:]
+        with self.client.atomic():
+            if pair.any():
+                segs = np.stack([pos[:-1][pair], pos[1:][pair]], axis=1).astype(np.float32)
+                self._line_handles.append(sc.add_line_segments("/aeset/line/path", segs, scene.LINE_COLOR,
+                                                               thickness=0.25 * r))
+            if att.any():
+                self._line_handles.append(sc.add_point_cloud(
+                    "/aeset/line/points", pos[att].astype(np.float32), scene.LINE_COLOR,
+                    point_size=0.45 * r, point_shape="circle", point_shading="flat"))
 
     def _aim_camera(self, lay) -> None:
         """Look at the section (from above, a little from the front) or at the stack (oblique).
@@ -608,11 +644,24 @@ class Session:
         return self.say(f"point {idx}: {scene.status_text(sec, idx)}")
 
     # -- lines --------------------------------------------------------------------------
+    def _sync_line_axis(self, sec: Section) -> None:
+        """The Line folder's direction choices name the shown section's two axes
+        ("along alpha", "along omega_v"); the second axis is the default, a kept name stays."""
+        opts = [f"along {a.name}" for a in sec.axes[:2]]
+        if len(set(opts)) < 2:
+            opts = [f"along axis {k + 1}: {a.name}" for k, a in enumerate(sec.axes[:2])]
+        keep = self.h_line_axis.value if self.h_line_axis.value in opts else opts[-1]
+        with self._sync():
+            self.h_line_axis.options = opts
+            self.h_line_axis.value = keep
+
     def _line_axis_name(self) -> str:
         sec = self.section
         if sec is None:
             return ""
-        return sec.axes[0 if self.h_line_axis.value == "axis 1" else 1].name
+        opts = list(self.h_line_axis.options)
+        k = opts.index(self.h_line_axis.value) if self.h_line_axis.value in opts else 1
+        return sec.axes[min(k, 1)].name
 
     @guarded
     def compute_line_along(self, axis_name: str) -> str:
@@ -644,9 +693,16 @@ class Session:
         self.h_line_u.figure = self.figure_cache["line: trim controls"]
         self.h_line_ev.figure = self.figure_cache["line: eigenvalue locus"]
         self.h_line_u.visible = self.h_line_ev.visible = True
+        self._draw_line()
         self.h_events.content = (f"<div style='font-size:12px'><b>{_esc(line.attrs.get('title', ''))}</b></div>"
                                  + figures.events_html(line))
-        return self.say(f"line: {len(line.events)} event(s) — see the Line folder")
+        drawn = ", drawn in black" if self._line_handles else ""
+        if self._line_handles:  # the direction shown is the line's
+            want = f"along {line.axes[0].name}"
+            if want in self.h_line_axis.options:
+                with self._sync():
+                    self.h_line_axis.value = want
+        return self.say(f"line: {len(line.events)} event(s){drawn} — see the Line folder")
 
     # -- export -------------------------------------------------------------------------
     @guarded

@@ -102,15 +102,37 @@ def test_legend_lists_every_class(section):
 def test_line_figures_mark_the_events(line):
     assert {e["type"] for e in line.events} >= {"hopf", "saturation"}  # F-16 Fig. 7-like line
     fu = figures.line_controls_figure(line)
-    ctrl = [t for t in fu.data if t.name in line.controls]
-    assert [t.name for t in ctrl] == list(line.controls)
-    np.testing.assert_allclose(_arr(ctrl[0].y), line["u"][:, 0] / DEG)
-    # one dotted vertical line per event on every control panel, at the event's value in deg/s
+    # one plot (the three surfaces share deg), one trace per control, named in a legend
+    assert [t.name for t in fu.data] == list(line.controls)
+    assert {t.xaxis for t in fu.data} == {"x"} and fu.layout.showlegend
+    np.testing.assert_allclose(_arr(fu.data[0].y), line["u"][:, 0] / DEG)
+    # one y title only (three stacked ones overlapped in the narrow panel)
+    titles = [fu.layout[k].title.text for k in fu.layout if k.startswith("yaxis") and fu.layout[k].title.text]
+    assert titles == ["control (deg)"]
+    # each control's min and max limit: a dashed horizontal line in the control's colour
+    limits = figures.control_limits(line)
+    assert set(limits) == set(line.controls)
+    hl = {s.name: s for s in fu.layout.shapes if s.line.dash == "dash"}
+    assert len(hl) == 2 * len(line.controls)
+    for t in fu.data:
+        for side, v in zip(("min", "max"), limits[t.name]):
+            s = hl[f"{t.name} {side}"]
+            assert s.y0 == pytest.approx(v / DEG) and s.y1 == s.y0 and s.line.color == t.line.color
+    # the saturated control reaches its limit line at the saturation event
+    sat = [e for e in line.events if e["type"] == "saturation"][0]
+    c = line.controls.index(sat["variable"])
+    end = np.flatnonzero(line["status"] == 0)[-1]
+    side = 1 if sat["side"] == "max" else 0
+    assert abs(line["u"][end, c] - limits[sat["variable"]][side]) < 2 * DEG
+    # one dotted vertical line per event, at the event's value in deg/s
     vlines = [s for s in fu.layout.shapes if s.line.dash == "dot"]
-    assert len(vlines) == len(line.events) * len(line.controls)
+    assert len(vlines) == len(line.events)
     assert sorted({round(s.x0, 9) for s in vlines}) == sorted({round(e["value"] / DEG, 9) for e in line.events})
     fe = figures.eigen_locus_figure(line)
     locus = fe.data[0]
+    # the colourbar title sits on top in two short lines (a vertical one was cut off)
+    cb = locus.marker.colorbar.title
+    assert cb.side == "top" and cb.text == "omega_v<br>(deg/s)"
     att = line["status"] == 0
     assert len(locus.x) == int(att.sum()) * len(line.states)
     marked = [t for t in fe.data[1:]]

@@ -136,3 +136,31 @@ def test_status_text_names_the_limit(section):
     assert text.startswith("unattainable: control saturated") and names[lim[i, j]] in text
     i, j = np.argwhere(st == 0)[0]
     assert scene.status_text(section, (i, j)).startswith("attainable, ")
+
+
+def test_line_points_only_over_a_section_that_holds_the_line():
+    """f16-fig7 (alpha = 10 deg, beta = 0, omega_v 0..360 deg/s) lies in f16-fig6b (alpha x
+    omega_v, beta = 0) and f16-fig6c (omega_v x beta, alpha = 10 deg), not in f16-fig6a
+    (alpha x beta) nor f16-fig6d (alpha = 35 deg) nor another aircraft's section."""
+    from aeset.engine.aircraft import DATA_DIR
+    from aeset.engine.section import Section
+    from aeset.engine.units import DEG
+
+    load = lambda n: Section.load(DATA_DIR / "sections" / f"{n}.h5")  # noqa: E731
+    line = load("f16-fig7")
+    for name in ("f16-fig6a", "f16-fig6d", "f18-fig4b"):
+        sec = load(name)
+        assert scene.line_in_section(sec, line) is None
+        assert scene.line_points(sec, scene.layout_for(sec), line) is None
+    for name, d in (("f16-fig6b", 1), ("f16-fig6c", 0)):
+        sec = load(name)
+        lay = scene.layout_for(sec)
+        assert scene.line_in_section(sec, line) == 0
+        pos, att = scene.line_points(sec, lay, line)
+        assert len(pos) == line.shape[0] and np.array_equal(att, line["status"] == 0)
+        ax = sec.axes[d]
+        np.testing.assert_allclose(pos[:, d], (line.axes[0].values - ax.values[0]) / (ax.values[-1] - ax.values[0]) * lay.extent)
+        other = sec.axes[1 - d]
+        fixed = 10 * DEG if other.name == "alpha" else 0.0
+        np.testing.assert_allclose(pos[:, 1 - d], (fixed - other.values[0]) / (other.values[-1] - other.values[0]) * lay.extent)
+        assert np.all(pos[:, 2] == 0)

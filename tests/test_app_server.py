@@ -249,3 +249,56 @@ def test_png_export_through_kaleido(tab):
     assert name == "spectrum.png" and size > 5_000
     _, m = client.wait_for(lambda m: m["type"] == "FileTransferStartDownload", since=n)
     assert m["filename"] == "spectrum.png"
+
+
+def test_a_line_is_marked_over_the_section_that_holds_it(tab):
+    """A line preset over its host section: the line's points go to the scene (black dots and
+    a polyline at the line's exact coordinates); another section that does not hold the line
+    removes them; showing the host again draws them again."""
+    from aeset.engine.aircraft import DATA_DIR
+    from aeset.engine.section import Section
+
+    client, s = tab
+    assert s.select_preset("f16-fig6b").startswith("bundled section")
+    # the Line folder's direction names the section's axes
+    assert list(s.h_line_axis.options) == ["along alpha", "along omega_v"]
+    assert s.h_line_axis.value == "along omega_v"
+    settle(client)
+    n = client.count()
+    s.select_preset("f16-fig7")
+    assert s.wait(60) and s.line is not None, s.message
+    assert "drawn in black" in s.message
+    _, pc = client.wait_for(lambda m: m["type"] == "PointCloudMessage" and m["name"] == "/aeset/line/points", since=n)
+    _, ls = client.wait_for(lambda m: m["type"] == "LineSegmentsMessage" and m["name"] == "/aeset/line/path", since=n)
+    line = Section.load(DATA_DIR / "sections" / "f16-fig7.h5")
+    pos, att = scene.line_points(s.section, scene.layout_for(s.section), line)
+    assert att.sum() == int(np.sum(line["status"] == 0)) > 0
+    # (arrays travel as binary attachments: read them from the server's handles)
+    path, cloud = s._line_handles
+    pts = np.asarray(cloud.points, dtype=float)
+    assert len(pts) == att.sum() and len(np.asarray(path.points)) == att.sum() - 1  # one attainable run
+    # the points sit on the line alpha = 10 deg, omega_v over the line's range, over the markers
+    sec = s.section
+    a = sec.axes[0].values
+    x_alpha = (10 * DEG - a[0]) / (a[-1] - a[0]) * scene.EXTENT
+    np.testing.assert_allclose(pts[:, 0], x_alpha, atol=1e-2)  # viser sends float16
+    w = sec.axes[1].values
+    om = line.axes[0].values[line["status"] == 0]
+    np.testing.assert_allclose(pts[:, 1], (om - w[0]) / (w[-1] - w[0]) * scene.EXTENT, atol=1e-2)
+    assert np.all(pts[:, 2] > 0)
+    assert np.all(np.asarray(cloud.colors) == 0) and np.all(np.asarray(path.colors) == 0)  # black
+    # the line's direction is shown in the dropdown
+    assert s.h_line_axis.value == "along omega_v"
+    # alpha x beta (omega_v = 0) does not hold a line along omega_v: the marks go
+    settle(client)
+    n = client.count()
+    s.select_preset("f16-fig6a")
+    for name in ("/aeset/line/points", "/aeset/line/path"):
+        client.wait_for(lambda m: m["type"] == "RemoveSceneNodeMessage" and m["name"] == name, since=n)
+    assert s._line_handles == []
+    assert list(s.h_line_axis.options) == ["along alpha", "along beta"]
+    # back on the host section: drawn again
+    n = client.count()
+    s.select_preset("f16-fig6b")
+    client.wait_for(lambda m: m["type"] == "PointCloudMessage" and m["name"] == "/aeset/line/points", since=n)
+    assert len(s._line_handles) == 2
