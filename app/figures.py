@@ -71,6 +71,8 @@ def spectrum_figure(eigenvalues, *, title: str = "Eigenvalues") -> go.Figure:
 
 def _fmt_row(name: str, value: float) -> str:
     v, unit = display_value(name, float(value))
+    if abs(v) < 1e-12:  # a trim's round-off (beta -1.9e-32 deg) reads as 0
+        v = 0.0
     return f"<tr><td>{html.escape(name)}</td><td style='text-align:right'>{v:.4g}</td><td>{unit.strip()}</td></tr>"
 
 
@@ -142,10 +144,27 @@ def stability_map_figure(section: Section, layer: int = 0, *, legend: bool = Tru
         a2 = section.axes[2]
         v, u = display_value(a2.name, a2.values[layer])
         title += f" [{a2.name} = {v:.4g}{u}]"
+    layout = dict(_LAYOUT)
+    if not legend:  # the narrow panel: the title wrapped, not cut at the right edge
+        title = _wrap(title, 44)
+        layout["margin"] = dict(_LAYOUT["margin"], t=24 + 15 * (title.count("<br>") + 1))
     fig.update_layout(title=dict(text=title, x=0.02, font=dict(size=12)), xaxis_title=axis_title(ax0.name),
                       yaxis_title=axis_title(ax1.name), legend=dict(orientation="h", y=-0.18),
-                      showlegend=legend, **_LAYOUT)
+                      showlegend=legend, **layout)
     return fig
+
+
+def _wrap(text: str, width: int) -> str:
+    """Break ``text`` into lines of at most ``width`` characters at spaces (plotly's <br>)."""
+    lines, cur = [], ""
+    for word in str(text).split(" "):
+        if cur and len(cur) + 1 + len(word) > width:
+            lines.append(cur)
+            cur = word
+        else:
+            cur = f"{cur} {word}" if cur else word
+    lines.append(cur)
+    return "<br>".join(lines)
 
 
 def legend_html(present: dict[str, int] | None = None, *, boundary: bool = False) -> str:
@@ -299,7 +318,8 @@ def events_html(line: Section) -> str:
     rows = "".join(f"<li style='color:{EVENT_STYLE.get(e['type'], ('#000',))[0]}'>{html.escape(e['label'])}"
                    + (f" ({html.escape(str(e.get('variable')))} {e.get('side')})" if e.get("variable") else "")
                    + "</li>" for e in line.events)
-    return f"<ul style='font-size:12px;margin:0;padding-left:18px'>{rows}</ul>"
+    # a long list (a line across many table breakpoints) scrolls instead of pushing the figures away
+    return f"<ul style='font-size:12px;margin:0;padding-left:18px;max-height:150px;overflow-y:auto'>{rows}</ul>"
 
 
 __all__ = ["spectrum_figure", "point_html", "stability_map_figure", "legend_html", "class_counts",

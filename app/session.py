@@ -133,10 +133,11 @@ class Session:
         with self.h_view:
             self.h_info = gui.add_html("")
             self.h_legend = gui.add_html(figures.legend_html())
-            self.h_boundary = gui.add_checkbox("Boundary by limiting control", False)
-            self.h_unatt = gui.add_checkbox("Show unattainable points", True)
+            self.h_boundary = gui.add_checkbox("Limit boundary", False,
+                                               hint="Unattainable points next to attainable ones, coloured by the control or state at its limit")
+            self.h_unatt = gui.add_checkbox("Unattainable", True, hint="Show the unattainable grid points (grey dots)")
             self.h_layer = gui.add_slider("Highlighted layer", 0, 1, 1, 0, visible=False)
-            self.h_only = gui.add_checkbox("Only highlighted layer", False, visible=False)
+            self.h_only = gui.add_checkbox("Only this layer", False, visible=False)
             self.h_map = gui.add_plotly(figures.stability_map_figure(_empty_section(), legend=False), aspect=1.25)
         with gui.add_folder("Point", order=20):
             self.h_point = gui.add_html("<small>Click a marker in the scene.</small>")
@@ -440,7 +441,7 @@ class Session:
         self.h_info.content = (
             f"<div style='font-size:12px'><b>{_esc(sec.attrs.get('aircraft_label', sec.attrs.get('aircraft', '')))}</b>, "
             f"{_esc(sec.attrs.get('system', ''))} system<br>{_esc(dims)}; {_esc(fixed + '; ' if fixed else '')}"
-            f"H {cond.get('altitude', 0):g} m, M {cond.get('mach', 0):g}<br>"
+            f"H&nbsp;{cond.get('altitude', 0):g}&nbsp;m, M&nbsp;{cond.get('mach', 0):g}<br>"
             f"<span style='color:#888'>{_esc(sec.attrs.get('aircraft_caveat', ''))}</span></div>")
 
     def _build_layer_controls(self, section: Section):

@@ -155,3 +155,19 @@ def test_point_panel_warns_on_a_table_breakpoint():
     j = int(np.flatnonzero((sec["nonsmooth"] == 0) & (sec["status"] != 0))[0]) if np.any((sec["nonsmooth"] == 0) & (sec["status"] != 0)) else None
     if j is not None:
         assert "table breakpoint" not in point_html(sec, (j,))
+
+
+def test_panel_texts_fit_the_narrow_panel(section, line):
+    """The panel's map wraps a long title (it was cut at the right edge); the point table
+    prints a trim's round-off as 0; a long event list scrolls."""
+    long = dict(section.attrs, title="F-18 HARV, Fig. 4b: alpha x Omega_V, beta = 0, M 0.4, H 5 km")
+    from aeset.engine.section import Section
+
+    sec = Section(axes=section.axes, states=section.states, controls=section.controls, data=section.data,
+                  attrs=long)
+    panel = figures.stability_map_figure(sec, legend=False).layout.title.text
+    assert "<br>" in panel and all(len(part) <= 44 for part in panel.split("<br>"))
+    assert panel.replace("<br>", " ") == long["title"]
+    assert figures.stability_map_figure(sec).layout.title.text == long["title"]  # export: one line
+    assert "e-32" not in figures._fmt_row("beta", -1.9e-32 * DEG) and ">0<" in figures._fmt_row("beta", -1.9e-32)
+    assert "overflow-y:auto" in figures.events_html(line)
