@@ -13,7 +13,6 @@ session's state, never held while computing.
 from __future__ import annotations
 
 import functools
-import io
 import logging
 import tempfile
 import threading
@@ -32,7 +31,7 @@ from aeset.engine.units import display_value
 
 from . import figures, scene
 from .form import (LINE_COUNT, MAX_LAYERS, MAX_PER_AXIS, MAX_POINTS, Form, axis_choices, constraint_label,
-                   constraint_sets, factor, line_spec)
+                   constraint_sets, line_spec)
 
 log = logging.getLogger("aeset.app")
 

@@ -33,14 +33,13 @@ import numpy as np
 
 from .aircraft import Aircraft, load_aircraft
 from .atmosphere import ALTITUDE_MAX, ATMOSPHERES, FlightCondition
-from .constraints import PARAMETERS, validate_names
+from .constraints import validate_names
 from .equations import SYSTEMS, UNITS
 from .errors import AesetError, SpecError
 from .section import Axis, Section
 from .stability import classify
-from .trim import (ATTAINABLE, CONTROL_SATURATED, STATE_OUTSIDE, STATUS_NAMES, TrimOptions, TrimProblem,
-                   empty_linearization, fill_linearization, linearize)
-from .units import DEG, display_value
+from .trim import ATTAINABLE, TrimOptions, TrimProblem, empty_linearization, fill_linearization, linearize
+from .units import display_value
 
 CONDITION_AXES = ("altitude", "mach")
 MAX_POINTS = 200_000
@@ -341,7 +340,6 @@ def _flood(grid: _Grid, st: _State, points: np.ndarray, options: TrimOptions, pr
     member[points] = True
     tried = np.zeros((grid.P, len(nbrs)), dtype=bool)
     while True:
-        cand_pts, cand_seed = [], []
         free = member & ~st.converged
         free_idx = np.flatnonzero(free)
         if free_idx.size == 0:

@@ -18,14 +18,14 @@ otherwise the variable furthest outside (in fractions of its range) names the re
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, replace
 
 import numpy as np
 
 from .aircraft import Aircraft
 from .atmosphere import FlightCondition
 from .constraints import constraint_residual, validate_constraints, validate_names
-from .equations import FULL, REDUCED, Dynamics, System
+from .equations import REDUCED, Dynamics, System
 from .errors import SpecError
 from .stability import NOT_CLASSIFIED, class_name, classify
 from .units import display_value

@@ -21,7 +21,7 @@ ROOT = Path(__file__).resolve().parents[1]
 
 
 def main(argv=None) -> int:
-    from aeset.app.shot import ShotError, Studio, host_section, parse_size
+    from aeset.app.shot import ShotError, Studio, parse_size
     from aeset.engine.presets import PRESETS
 
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])

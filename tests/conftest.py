@@ -35,3 +35,15 @@ def aircraft_copy(tmp_path):
         return dst, doc, save
 
     return make
+
+
+@pytest.fixture(scope="session")
+def ab_section_30x24():
+    """A small reduced f16-sl section (alpha -10..45 deg x beta -20..20 deg, Omega_V = 0), shared by
+    the figure and scene tests."""
+    from aeset.engine.compute import AxisSpec, SectionSpec, compute
+    from aeset.engine.units import DEG
+
+    return compute(SectionSpec("f16-sl", "reduced", ("alpha", "beta", "omega_v"),
+                               (AxisSpec("alpha", -10 * DEG, 45 * DEG, 30), AxisSpec("beta", -20 * DEG, 20 * DEG, 24)),
+                               fixed=(("omega_v", 0.0),)))

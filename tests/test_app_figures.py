@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 
 from aeset.app import figures
-from aeset.engine.compute import AxisSpec, SectionSpec, compute
+from aeset.engine.compute import AxisSpec, SectionSpec
 from aeset.engine.lines import compute_line
 from aeset.engine.stability import CLASS_KEYS, CLASS_NAMES
 from aeset.engine.units import DEG
@@ -19,10 +19,8 @@ def _arr(v):
 
 
 @pytest.fixture(scope="module")
-def section():
-    return compute(SectionSpec("f16-sl", "reduced", RED, (AxisSpec("alpha", -10 * DEG, 45 * DEG, 30),
-                                                          AxisSpec("beta", -20 * DEG, 20 * DEG, 24)),
-                               fixed=(("omega_v", 0.0),)))
+def section(ab_section_30x24):
+    return ab_section_30x24
 
 
 @pytest.fixture(scope="module")
@@ -32,7 +30,6 @@ def line():
 
 
 def _unstable_point(section):
-    ev = section["eigenvalues"]
     att = np.argwhere((section["status"] == 0) & (section["stability"] > 0))
     return tuple(att[len(att) // 2])
 

@@ -14,10 +14,8 @@ RED = ("alpha", "beta", "omega_v")
 
 
 @pytest.fixture(scope="module")
-def section():
-    return compute(SectionSpec("f16-sl", "reduced", RED, (AxisSpec("alpha", -10 * DEG, 45 * DEG, 30),
-                                                          AxisSpec("beta", -20 * DEG, 20 * DEG, 24)),
-                               fixed=(("omega_v", 0.0),)))
+def section(ab_section_30x24):
+    return ab_section_30x24
 
 
 @pytest.fixture(scope="module")

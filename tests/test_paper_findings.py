@@ -2,7 +2,6 @@
 on aeset's own sections of the bundled presets.  Findings aeset does not reproduce are listed
 in docs/paper-comparison.md, not tested away here."""
 import numpy as np
-import pytest
 
 from aeset.engine.aircraft import DATA_DIR
 from aeset.engine.section import Section

@@ -1,6 +1,4 @@
 """Every paper preset validates; its bundled section is sound and matches a fresh computation."""
-from pathlib import Path
-
 import numpy as np
 import pytest
 

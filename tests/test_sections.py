@@ -4,8 +4,6 @@ import os
 import signal
 import subprocess
 import sys
-import time
-import warnings
 
 import h5py
 import numpy as np

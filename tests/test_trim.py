@@ -10,8 +10,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from aeset.engine import (FULL, REDUCED, AircraftDataError, Dynamics, FlightCondition, SpecError, TrimOptions,
-                          TrimProblem, classify, linearize, load_aircraft, trim)
-from aeset.engine.constraints import constraint_residual
+                          TrimProblem, classify, load_aircraft, trim)
 from aeset.engine.stability import (OTHER, SADDLE, SADDLE_FOCUS, SADDLE_NODE, STABLE, UNSTABLE_FOCUS,
                                     UNSTABLE_NODE)
 from aeset.engine.units import DEG, FT
@@ -30,7 +29,7 @@ def independent_residual(problem, x, u, y):
     dyn = Dynamics(problem.aircraft, problem.condition, problem.system)
     f = dyn.f(x, u)
     out = dyn.outputs(x, u)
-    g = np.stack([out[k] if k != "radius" else out[k] for k in problem.constraint_names], axis=1) - y
+    g = np.stack([out[k] for k in problem.constraint_names], axis=1) - y
     return np.concatenate([f, g], axis=1)
 
 
@@ -184,8 +183,6 @@ def test_unattainable_points_name_their_limit():
     b = prob.solve(reduced_grid(16))
     sat = b.status == 1
     assert sat.sum() > 5
-    names = FULL.states  # unused, just to keep names visible
-    del names
     k = b.limit[sat]
     assert np.all(k >= REDUCED.n)  # a control index
     # the reported value is really beyond that control's limit

@@ -24,7 +24,7 @@ from __future__ import annotations
 import numpy as np
 
 from .stevens_lewis_engine import StevensLewisEngine
-from ..units import DEG, FT, LBF
+from ..units import DEG
 
 _RAD2DEG = 1.0 / DEG
 _DAMPING = ("CXq", "CYr", "CYp", "CZq", "Clr", "Clp", "Cmq", "Cnr", "Cnp")
