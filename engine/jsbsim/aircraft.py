@@ -233,7 +233,7 @@ def load_jsbsim(spec: str, interpolation: str = "linear"):
         control_min=lo, control_max=hi,
         alpha_range=X.get("alpha", (-math.pi / 2, math.pi / 2)),
         beta_range=X.get("beta", DEFAULT_BETA),
-        mach_range=X.get("mach", DEFAULT_MACH) if X.get("mach", (0, 0))[1] > 0.1 else DEFAULT_MACH,
+        mach_range=(max(X["mach"][0], DEFAULT_MACH[0]), X["mach"][1]) if X.get("mach", (0, 0))[1] > 0.1 else DEFAULT_MACH,
         rate_max=RATE_MAX,
         model=JSBSimBuildup(m),
         interpolation=interpolation,
@@ -245,8 +245,13 @@ def load_jsbsim(spec: str, interpolation: str = "linear"):
 def _caveat(m: JSBSimModel) -> str:
     base = ("JSBSim model: gear up, flaps and speedbrake retracted, ground effect off, FCS at steady "
             "state with the surfaces as controls; forces checked against JSBSim 1.3.3")
+    if any(e.engine.kind == "rocket" for e in m.engines):
+        base += ("; rocket: steady thrust along the nozzle above its minimum throttle, mass of the file's "
+                 "propellant load held fixed")
     if m.engines:
         return base
+    if m.starved:
+        base += "; its rocket is starved (no propellant in the file's load)"
     if m.bindings.brake:
         return base + f"; unpowered: throttle is the airbrake ({m.bindings.brake}, 0..1), steady descents only"
     return base + "; unpowered, no airbrake: reduced system only (the full system's throttle does nothing)"

@@ -135,6 +135,19 @@ class Bindings:
         b = c.bounds() if c is not None else None
         return math.radians(b[1]) if b and b[1] > 0 else math.radians(1.0)
 
+    def _bounds(self, prop: str):
+        """The fixed range of the component writing ``prop``; through unit maps at steady state
+        (lag filter, sensor, actuator without bias), the range of the component feeding them."""
+        c = self.model.writers.get(prop)
+        while c is not None:
+            b = c.bounds()
+            if b is not None or not (c.kind in ("lag_filter", "sensor") or (c.kind == "actuator" and not c.bias)):
+                return b
+            if c.error or len(c.inputs) != 1 or len(c.inputs[0].refs) != 1 or c.inputs[0].refs[0][1].text.strip().startswith("-"):
+                return None
+            c = self.model.writers.get(c.inputs[0].refs[0][0])
+        return None
+
     def limits(self) -> tuple[np.ndarray, np.ndarray]:
         """Control limits (radians; throttle 0..1) in CONTROLS order."""
         lo, hi = [], []
@@ -145,13 +158,14 @@ class Bindings:
                 lo.append(math.radians(a))
                 hi.append(math.radians(b))
                 continue
-            c = self.model.writers.get(self.bind[name])
-            b = c.bounds() if c is not None else None
+            b = self._bounds(self.bind[name])
             if b is None:
                 raise JSBSimError(f"{self.model.path}: no limit for {name} ({self.bind[name]}) in the FCS; "
                                   f"give it in {SIDECAR_DIR.name}/{self.model.key}.json as limits.{name}_deg")
             lo.append(min(b))
             hi.append(max(b))
-        lo.append(0.0)
-        hi.append(1.0)
+        # the throttle: 0..1, or where every engine burns (a rocket flames out below minthrottle)
+        spans = [getattr(e.engine, "throttle_range", (0.0, 1.0)) for e in self.model.engines] or [(0.0, 1.0)]
+        lo.append(max(s[0] for s in spans))
+        hi.append(min(s[1] for s in spans))
         return np.array(lo), np.array(hi)

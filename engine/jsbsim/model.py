@@ -61,8 +61,11 @@ class JSBSimModel:
         self._metrics(root.need("metrics"))
         prop = root.first("propulsion")
         self.tanks = [Tank(t) for t in prop.all("tank")] if prop is not None else []
+        engines = [Engine(e, i, self.eng_folders, self.tanks) for i, e in enumerate(prop.all("engine"))] if prop is not None else []
+        # a starved rocket (no propellant in the file's load) gives no thrust: the aircraft is unpowered
+        self.starved = [e for e in engines if getattr(e.engine, "starved", False)]
+        self.engines = [e for e in engines if e not in self.starved]
         self.mass = mass_properties(root.need("mass_balance"), [(t.contents, t.location) for t in self.tanks])
-        self.engines = [Engine(e, i, self.eng_folders) for i, e in enumerate(prop.all("engine"))] if prop is not None else []
         for bad in ("buoyant_forces", "external_reactions"):
             n = root.first(bad)
             if bad == "buoyant_forces" and n is not None:
@@ -328,10 +331,6 @@ def _builtin(m: JSBSimModel, env: Env, name: str):
     return 0.0   # commands, unset surfaces, gear WOW, mixture
 
 
-def _state(f):
-    return f
-
-
 INPUTS = {
     "aero/alphadot-rad_sec": lambda env: 0.0, "aero/betadot-rad_sec": lambda env: 0.0,
     "aero/alphadot-deg_sec": lambda env: 0.0, "aero/betadot-deg_sec": lambda env: 0.0,
@@ -353,7 +352,6 @@ STATE_INPUTS = ("aero/alpha-rad", "aero/beta-rad", "aero/alpha-deg", "aero/beta-
                 "inertia/weight-lbs", "inertia/mass-slugs")
 for _k in STATE_INPUTS:
     INPUTS[_k] = None   # given with the state (JSBSimModel.state_inputs)
-INPUTS = {k: v for k, v in INPUTS.items()}
 
 
 def state_inputs(model: JSBSimModel, alpha, beta, p, q, r, V_mps, altitude_m, weight_lb=None,

@@ -43,11 +43,17 @@ def new_fdm(path, debug: int = 0):
 class Oracle:
     """Forces and moments of one JSBSim model at given states, one point at a time."""
 
-    def __init__(self, path, n_engines: int):
+    def __init__(self, path, n_engines: int, stepped: bool = False):
         self.fdm = fdm = new_fdm(path)
         fdm["simulation/models/FGFCS/enabled"] = 0
         fdm["simulation/models/FGAccelerations/enabled"] = 0
         self.n_engines = n_engines
+        # a rocket burns the previous step's propellant flow (FGRocket::Calculate) and does
+        # nothing while integration is suspended: its thrust needs real steps, kept tiny so the
+        # state does not move (1e-6 s: the altitude changes by ~1e-3 ft)
+        self.stepped = stepped
+        if stepped:
+            fdm.set_dt(1e-6)
 
     def evaluate(self, h_ft, alpha, beta, V_fps, p, q, r, props: dict, throttle=None):
         """Arrays (N,) of the state; ``props`` {name: (N,) or scalar} set before run_ic.
@@ -74,11 +80,15 @@ class Oracle:
                     fdm[f"fcs/throttle-pos-norm[{e}]"] = float(np.broadcast_to(throttle, (n,))[i])
                 fdm["propulsion/set-running"] = -1
             fdm.run_ic()
-            if throttle is not None:
+            if throttle is not None and not self.stepped:
                 fdm.get_propulsion().get_steady_state()
                 fdm.run_ic()
-            out[i] = [fdm[k] for k in _READ[:6]] + ([fdm[k] for k in _READ[6:]] if self.n_engines else [0.0] * 6)
+            out[i, :6] = [fdm[k] for k in _READ[:6]]
             back[i] = [fdm[k] for k in _BACK]
+            if throttle is not None and self.stepped:
+                for _ in range(3):
+                    fdm.run()
+            out[i, 6:] = [fdm[k] for k in _READ[6:]] if self.n_engines else 0.0
         return out, back
 
 
@@ -186,7 +196,7 @@ def force_check(ac, seed: int = 12, per_altitude: int = 100) -> dict:
 
     bu = ac.model
     m = bu.m
-    orc = Oracle(m.path, len(m.engines))
+    orc = Oracle(m.path, len(m.engines), stepped=any(e.engine.kind == "rocket" for e in m.engines))
     rng = np.random.default_rng(seed)
     worst = dict.fromkeys(("aero_force", "aero_moment", "thrust_force", "thrust_moment"), 0.0)
     n = 0

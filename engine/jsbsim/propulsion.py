@@ -6,9 +6,9 @@ spool speeds settled (N2 normalised = throttle position t = min(throttle, 1)):
     AugMethod 1: T = Tmax A above t = 0.99     A: AugThrust table
     AugMethod 2: T += (Tmax A - T) min(throttle - 1, 1) for throttle > 1
     T *= 1 - bleed demand
-Rocket: its thrust table at the throttle (``<thrust_table>`` of vacuum thrust) is not modelled
-yet: refused.  A ``direct`` thruster passes the engine thrust along its direction
-(orient pitch, yaw: (cos p cos y, cos p sin y, -sin p), FGForce.cpp) at its location.
+Rockets: engine/jsbsim/rocket.py.  A ``direct`` thruster passes the engine thrust along its
+direction (orient pitch, yaw: (cos p cos y, cos p sin y, -sin p), FGForce.cpp) at its location;
+a ``nozzle`` (rockets) does the same with the ambient-pressure loss on its exit area.
 """
 from __future__ import annotations
 
@@ -27,6 +27,9 @@ class Tank:
         cap = node.child_number("capacity", "LBS", default=0.0)
         c = node.child_number("contents", "LBS", default=0.0)
         self.contents = min(c, cap) if cap > 0 else c
+        self.kind = node.attrs.get("type", "FUEL").upper()
+        self.priority = int(node.child_number("priority", default=1.0))
+        self.unusable = node.child_number("unusable", "LBS", default=0.0)
 
 
 class Turbine:
@@ -90,9 +93,11 @@ class Thruster:
     def __init__(self, node: Node, folders):
         self.node = node
         body = include(node, folders)
-        if body.tag != "direct":
-            raise node.fail(f"thruster <{body.tag}> is not supported (only direct thrusters; "
+        if body.tag not in ("direct", "nozzle"):
+            raise node.fail(f"thruster <{body.tag}> is not supported (only direct thrusters and nozzles; "
                             "propellers are a separate issue)")
+        self.kind = body.tag
+        self.area = body.child_number("area", "FT2") if body.tag == "nozzle" else 0.0
         loc = node.first("location")
         self.location = loc.triplet("IN") if loc is not None else (0.0, 0.0, 0.0)
         o = node.first("orient")
@@ -102,12 +107,17 @@ class Thruster:
 
 
 class Engine:
-    def __init__(self, node: Node, index: int, folders):
+    def __init__(self, node: Node, index: int, folders, tanks=()):
         self.node = node
         self.index = index
         body = include(node, folders)
         if body.tag == "turbine_engine":
             self.engine = Turbine(body)
+        elif body.tag == "rocket_engine":
+            from .rocket import Rocket, starved
+
+            self.engine = Rocket(body)
+            self.engine.starved = starved(node, list(tanks))
         else:
             raise node.fail(f"engine <{body.tag}> is not supported (turbines only; piston and propeller "
                             "aircraft are a separate issue)")
@@ -115,3 +125,5 @@ class Engine:
         if tn is None:
             raise node.fail("engine without <thruster>")
         self.thruster = Thruster(tn, folders)
+        if self.engine.kind == "rocket":
+            self.engine.nozzle_area = self.thruster.area
