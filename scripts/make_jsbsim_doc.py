@@ -18,6 +18,7 @@ from aeset.engine.atmosphere import FlightCondition
 from aeset.engine.compute import AxisSpec, SectionSpec, compute
 from aeset.engine.jsbsim.aircraft import load_jsbsim, shipped_models
 from aeset.engine.jsbsim.oracle import compare_level_trim, force_check, new_fdm
+from aeset.engine.jsbsim.prop_check import prop_force_check
 from aeset.engine.jsbsim.xml import JSBSimError
 from aeset.engine.stability import CLASS_KEYS
 from aeset.engine.status import Status
@@ -63,6 +64,40 @@ def trim_summary(rows) -> str:
     return s
 
 
+def is_prop(ac) -> bool:
+    return any(e.engine.kind in ("piston", "turboprop") for e in ac.model.m.engines)
+
+
+PROP_KT = (80.0, 100.0, 120.0)
+PROP_ALT_FT = 5000.0
+
+
+def prop_row(ac):
+    """A propeller aircraft's row: aero error over qS and thrust/torque relative to JSBSim's
+    steady state; level trims at 80, 100, 120 kt and 5,000 ft against do_trim(0)."""
+    w = prop_force_check(ac)
+    err = (f"aero {max(w['aero_force'], w['aero_moment']):.1e}, thrust {w['thrust']:.1e}, torque {w['torque']:.1e} "
+           f"relative ({w['n']} states")
+    if w["unexplained"]:
+        err += f"; JSBSim's steady state differs at {w['unexplained']}"
+    err += ")"
+    rows = []
+    for kt in PROP_KT:
+        rows.append((PROP_ALT_FT * 0.3048, kt, compare_level_trim(ac, PROP_ALT_FT * 0.3048, kt * 0.514444)))
+    done = [c for _, _, c in rows if "d_alpha" in c]
+    jfail = sum(c["jsbsim"] is None for _, _, c in rows)
+    if not done:
+        ts = f"JSBSim's trim failed at {jfail} of {len(rows)}" if jfail else "-"
+    else:
+        da = max(abs(c["d_alpha"]) for c in done) / DEG
+        de = max(abs(c["d_elevator"]) for c in done) / DEG
+        dt = max(abs(c["aeset"].controls["throttle"] - c["jsbsim"]["throttle_cmd"]) for c in done)
+        ts = f"{len(done)}/{len(rows)} (80-120 kt): alpha {da:.1e} deg, elev. {de:.1e} deg, throttle {dt:.1e}"
+        if jfail:
+            ts += f" (JSBSim failed at {jfail})"
+    return err, ts, rows
+
+
 def matrix() -> tuple[list[str], dict]:
     lines = ["| model | JSBSim loads | aeset supports | force/moment error vs JSBSim (max / qS, qSb, qSc) | "
              "level trim vs do_trim(0) (points compared: max difference) | missing |",
@@ -77,6 +112,13 @@ def matrix() -> tuple[list[str], dict]:
             lines.append(f"| {name} | {loads} | no | - | - | {reason.replace('|', '/')} |")
             continue
         t = time.perf_counter()
+        if is_prop(ac):
+            err_s, ts, rows = prop_row(ac)
+            detail[name] = rows
+            note = "none found" if not ac.model.m.bindings.side else "region from data/jsbsim/" + name + ".json"
+            lines.append(f"| {name} | {loads} | yes | {err_s} | {ts} | {note} |")
+            print(f"{name}: {time.perf_counter() - t:.1f} s", file=sys.stderr, flush=True)
+            continue
         w = force_check(ac)
         err = max(w[k] for k in ("aero_force", "aero_moment", "thrust_force", "thrust_moment"))
         if ac.model.m.engines:
@@ -199,12 +241,52 @@ mass, JSBSim's standard atmosphere); the reference checks are `tests/test_jsbsim
   Newton can come back; no attainable point ever sees that.
 - Turbines at steady state: T = Tmil [I + (1 - I) M t^2] (1 - bleed), t = min(throttle, 1),
   augmentation methods 1 and 2; N1, N2 at their steady values.
+- Propellers (FGPropeller): thrust C_T rho n^2 D^4 and power C_P rho n^3 D^5 from the C_THRUST,
+  C_POWER tables (of J, and of blade angle for variable pitch) with ct_factor, cp_factor and the
+  helical-tip-Mach tables; J from the air velocity at the disc (body velocity plus rotation times
+  the arm, in the thruster's axes); induced velocity from momentum theory, read by the
+  aerodynamics where they use `prop-induced-velocity_fps` (c172p); P-factor as JSBSim's shift of
+  the thrust line; engine torque -sense P / omega about the shaft and JSBSim's gyroscopic moment
+  pqr x (I_xx omega sense) in the moment equations; gear ratio between engine and propeller.
+- Piston engines (FGPiston) at steady state: manifold pressure from throttle, engine speed and
+  ram pressure (the lag settled), air and fuel flow, power from fuel flow times mixture
+  efficiency less friction and pumping; mixture at best power (the fuel/air ratio of most power,
+  lever at most 1) unless the model's FCS sets it; JSBSim's own default lever is full rich,
+  which floods the engine above about 9,000 ft: the comparisons give JSBSim aeset's mixture.
+  Supercharged engines (boost speeds) are refused.  Turboprops (FGTurboProp): N1 from the
+  throttle, power from EnginePowerRPM_N1 times EnginePowerVC, at most maxpower; the IELU torque
+  limiter is not modelled.
+- Propeller speed: solved inside the propulsion evaluation, not as an extra trim unknown.
+  JSBSim time-marches the speed to where power absorbed equals power delivered
+  (GetSteadyState); aeset solves that balance for each point of the batch (bracketed on a
+  grid of speeds, highest stable root, then Illinois iterations to 1e-13), so the trim keeps the
+  unknowns of the equations of motion, every caller of the build-up (sections, lines, the
+  explorer, the JSBSim export) sees the steady engine, and the Jacobians stay those of the
+  rigid body.  Constant-speed propellers: the governor holds minrpm + (maxrpm - minrpm) advance
+  with advance = 1 (lever forward) and the blade angle solves the balance, at its stop the speed
+  does.  A windmilling propeller can have more than one steady speed; JSBSim settles on one by
+  its history, aeset on the highest stable one (the check counts where they differ and verifies
+  JSBSim's is a steady state of aeset's model too).
+- Gear: fixed gear (no `<retractable>` contact) is down, as in flight; retractable gear is up.
+- The c172p's stall hysteresis (`aero/stall-hyst-norm`, a latch in JSBSim): the branch reached
+  from below, 0 up to the hysteresis maximum (0.36 rad), 1 above it.
+- Products of inertia Ixy, Iyz below 1 % of Ixx, Iyy (a pilot in the left seat of a light
+  aircraft) are left out of the equations (propeller aircraft only); the cg keeps its offset.
 - The trim comparison is at the equator heading north, where JSBSim's gravity less the
   centripetal term of the Earth's rotation is the whole of its apparent gravity; aeset's trim
   uses that g.
 
 ## Every shipped model
 """
+
+
+def prop_rpm(ac, r) -> float:
+    """The propeller speed at a trim point."""
+    one = np.ones(1)
+    x = r.state
+    env, _ = ac.model.env_for(one * x["alpha"], one * x["beta"], one * x["p"], one * x["q"], one * x["r"], one * x["V"],
+                              {k: one * v for k, v in r.controls.items()}, r.batch.problem.condition, 0.0)
+    return float(np.ravel(env.get("propulsion/engine/propeller-rpm"))[0])
 
 
 def main():
@@ -220,6 +302,18 @@ def main():
                 j = c["jsbsim"]
                 body.append(f"| {h:.0f} | {mach:.3f} | {c['status']} | {c['d_alpha'] / DEG:+.1e} | {c['d_elevator'] / DEG:+.1e} | "
                             f"{c['d_thrust'] * 100:+.1e} | {j['alpha'] / DEG:.3f} | {j['seconds'] * 1e3:.1f} |")
+        body.append("")
+    if "c172p" in detail:
+        body += ["## Level trims of the c172p at 5,000 ft (aeset minus JSBSim)", "",
+                 "| speed (kt) | aeset status | alpha (deg) | elevator (deg) | throttle | JSBSim alpha (deg) | JSBSim throttle | "
+                 "propeller rpm |", "|---|---|---|---|---|---|---|---|"]
+        for _, kt, c in detail["c172p"]:
+            if "d_alpha" in c:
+                j, r = c["jsbsim"], c["aeset"]
+                rpm = prop_rpm(load_aircraft("jsbsim:c172p"), r)
+                body.append(f"| {kt:.0f} | {c['status']} | {c['d_alpha'] / DEG:+.1e} | {c['d_elevator'] / DEG:+.1e} | "
+                            f"{r.controls['throttle'] - j['throttle_cmd']:+.1e} | {j['alpha'] / DEG:.3f} | "
+                            f"{j['throttle_cmd']:.4f} | {rpm:.0f} |")
         body.append("")
     body += f16_comparison()
     DOC.write_text("\n".join(body) + "\n")

@@ -35,6 +35,8 @@ def _supported():
 
 SUPPORTED = _supported()
 TOL = 1e-6
+# propeller aircraft have their own checks against JSBSim's steady state (tests/test_jsbsim_prop.py)
+PROPS = [n for n in SUPPORTED if any(e.engine.kind in ("piston", "turboprop") for e in load_aircraft(f"jsbsim:{n}").model.m.engines)]
 
 
 def test_the_simple_jets_and_gliders_are_supported():
@@ -57,7 +59,7 @@ def test_mass_cg_inertia_equal_jsbsim_after_run_ic(name):
     np.testing.assert_allclose(m.mass.J, J, rtol=0, atol=1e-9 * np.abs(J).max())
 
 
-@pytest.mark.parametrize("name", SUPPORTED)
+@pytest.mark.parametrize("name", [n for n in SUPPORTED if n not in PROPS])
 def test_forces_and_moments_equal_jsbsim_at_500_random_states(name):
     from aeset.engine.jsbsim.oracle import force_check
 
@@ -100,9 +102,9 @@ def test_unsupported_element_is_refused_naming_file_element_and_line(tmp_path):
     assert "\n" not in msg and str(f) in msg and "<random>" in msg and f"line {line}" in msg
 
 
-def test_piston_aircraft_are_refused_with_the_reason():
-    with pytest.raises(JSBSimError, match="piston"):
-        load_aircraft("jsbsim:c172p")
+def test_supercharged_piston_aircraft_are_refused_with_the_reason():
+    with pytest.raises(JSBSimError, match="supercharged"):
+        load_aircraft("jsbsim:p51d")
 
 
 def _settled_fcs(name, alpha, mach, h_m, props, seconds=6.0):
@@ -154,7 +156,7 @@ def test_f16_leading_edge_flap_and_flaperon_mix_equal_jsbsims_settled_fcs():
     assert worst_lef < 1e-12 and worst_mix < 1e-6, (worst_lef, worst_mix)
 
 
-JETS = [n for n in SUPPORTED if load_aircraft(f"jsbsim:{n}").model.m.engines]
+JETS = [n for n in SUPPORTED if load_aircraft(f"jsbsim:{n}").model.m.engines and n not in PROPS]
 
 
 @pytest.mark.parametrize("name", JETS)

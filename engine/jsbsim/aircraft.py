@@ -30,6 +30,10 @@ SLUG_FT2 = SLUG * FT * FT
 DEFAULT_BETA = (-30 * DEG, 30 * DEG)
 DEFAULT_MACH = (0.05, 3.0)
 RATE_MAX = 720 * DEG
+# products of inertia Ixy, Iyz of a propeller aircraft below this fraction of Ixx, Iyy (a pilot in the
+# left seat of a light aircraft) are left out of the equations of motion (they take a symmetric
+# airframe); the cg keeps its lateral offset.  Jets: none allowed (1e-9, round-off).
+ASYMMETRY = 0.01
 
 
 def package_root() -> Path | None:
@@ -80,7 +84,9 @@ class JSBSimBuildup:
                           rho=air.rho, a=air.a, T=air.temperature)
         cuts = m.bindings.cuts(controls, config or {})
         env = m.env(n, st, cuts)
-        return env, np.array([dx_cg * m.cbar * 12.0, 0.0, 0.0])
+        shift = np.array([dx_cg * m.cbar * 12.0, 0.0, 0.0])
+        env.values["__cg_in"] = m.mass.cg_in + shift   # where the propellers' local flow is taken
+        return env, shift
 
     def loads(self, alpha, beta, p, q, r, V, elevator, aileron, rudder, throttle, condition, dx_cg):
         """Body-axis force (N) and moment about the cg (N m), aerodynamic plus thrust; each (N,).
@@ -160,20 +166,26 @@ def _tables(model: JSBSimModel):
         stack += list(e.subs)
 
 
-def _extend_beyond_limits(model: JSBSimModel, lo, hi):
+def _extend_beyond_limits(model: JSBSimModel, lo, hi, X=None):
     """Tables read directly by alpha, beta or a bound surface continue with their end slope
     beyond the table's ends (alpha, beta: X lies inside them) or beyond the surface's limit."""
     spans = {}
     for k, name in enumerate(("elevator", "aileron", "rudder")):
         spans[model.bindings.bind[name]] = (lo[k], hi[k])
     states = {"aero/alpha-rad", "aero/alpha-deg", "aero/beta-rad", "aero/beta-deg"}
+    region = {}   # a table narrower than X (a sidecar's region) holds its ends inside X, as JSBSim
+    for key, span in (X or {}).items():
+        if key in ("alpha", "beta"):
+            region[f"aero/{key}-rad"] = span
+            region[f"aero/{key}-deg"] = (math.degrees(span[0]), math.degrees(span[1]))
     for e in _tables(model):
         ext = []
         for arg, bp in zip(e.args, e.table.bp):
             name = norm(arg.refs[0][0]) if len(arg.refs) == 1 and not arg.subs and arg.table is None else None
             negated = name is not None and arg.refs[0][1].text.strip().startswith("-")
             if name in states and not negated:
-                ext.append((bp[0], bp[-1]))
+                r = region.get(name, (bp[0], bp[-1]))
+                ext.append((min(bp[0], r[0]), max(bp[-1], r[1])))
             elif name in spans and not negated:
                 ext.append((min(bp[0], spans[name][0]), max(bp[-1], spans[name][1])))
             else:
@@ -215,12 +227,15 @@ def load_jsbsim(spec: str, interpolation: str = "linear"):
     finally:
         TABLE_INTERPOLATION.reset(token)
     J = m.mass.J
-    if abs(J[0, 1]) > 1e-9 * J[0, 0] or abs(J[1, 2]) > 1e-9 * J[1, 1]:
+    allowed = ASYMMETRY if any(e.engine.kind in ("piston", "turboprop") for e in m.engines) else 1e-9
+    if abs(J[0, 1]) > allowed * J[0, 0] or abs(J[1, 2]) > allowed * J[1, 1]:
         raise JSBSimError(f"{path}: products of inertia Ixy, Iyz are not zero (aeset's equations take a "
                           "symmetric airframe)")
     lo, hi = m.bindings.limits()
     X = table_ranges(m)
-    _extend_beyond_limits(m, lo, hi)
+    for key, span in m.bindings.side.get("region", {}).items():   # the sidecar's region (its note says why)
+        X[key.removesuffix("_deg")] = (math.radians(span[0]), math.radians(span[1]))
+    _extend_beyond_limits(m, lo, hi, X)
     x_cg = 0.25 + (m.mass.cg_in[0] - m.aero_rp[0]) / 12.0 / m.cbar
     ac = Aircraft(
         name=spec, label=f"{m.name} (JSBSim {key})",
@@ -248,6 +263,10 @@ def _caveat(m: JSBSimModel) -> str:
     if any(e.engine.kind == "rocket" for e in m.engines):
         base += ("; rocket: steady thrust along the nozzle above its minimum throttle, mass of the file's "
                  "propellant load held fixed")
+    J = m.mass.J
+    if J[0, 1] or J[1, 2]:
+        base += (f"; products of inertia Ixy, Iyz ({abs(J[0, 1] / J[0, 0]):.1e} Ixx, {abs(J[1, 2] / J[1, 1]):.1e} Iyy) "
+                 "left out")
     if m.engines:
         return base
     if m.starved:
@@ -259,7 +278,9 @@ def _caveat(m: JSBSimModel) -> str:
 
 def _files(path: Path) -> list[Path]:
     """The model file and every file next to it or in its Systems/Engines folders it may include."""
-    out = [path]
+    from .controls import SIDECAR_DIR
+
+    out = [path] + [p for p in (SIDECAR_DIR / f"{path.stem}.json",) if p.is_file()]
     for sub in ("Systems", "Engines"):
         d = path.parent / sub
         if d.is_dir():

@@ -20,7 +20,7 @@ from . import atmosphere as jatm
 from .fcs import Component, components, declared
 from .functions import Env, Expr, compile_function
 from .mass import mass_properties, structural_to_body
-from .propulsion import Engine, Tank
+from .propulsion import PROP_QUANTITIES, SHAFT_KINDS, Engine, Tank
 from .xml import JSBSimError, Node, include, parse
 
 LBF = 4.4482216152605
@@ -31,10 +31,7 @@ COMMANDS = ("elevator", "aileron", "rudder", "flap", "speedbrake", "spoiler", "p
             "yaw-trim", "steer")
 FORCE_AXES = {"DRAG": 0, "SIDE": 1, "LIFT": 2, "X": 0, "Y": 1, "Z": 2, "AXIAL": 0, "NORMAL": 2}
 MOMENT_AXES = {"ROLL": 0, "PITCH": 1, "YAW": 2}
-UNSUPPORTED_INPUTS = {
-    "aero/stall-hyst-norm": "a stall hysteresis latch (its value depends on the history)",
-    "propulsion/engine/prop-induced-velocity_fps": "propeller slipstream (propeller aircraft are a separate issue)",
-}
+UNSUPPORTED_INPUTS: dict = {}
 
 
 def norm(name: str) -> str:
@@ -66,6 +63,8 @@ class JSBSimModel:
         self.starved = [e for e in engines if getattr(e.engine, "starved", False)]
         self.engines = [e for e in engines if e not in self.starved]
         self.mass = mass_properties(root.need("mass_balance"), [(t.contents, t.location) for t in self.tanks])
+        gr = root.first("ground_reactions")   # fixed gear stays down in flight, retractable gear is up
+        self.gear_down = not any(c.child_number("retractable", default=0.0) for c in (gr.all("contact") if gr else []))
         for bad in ("buoyant_forces", "external_reactions"):
             n = root.first(bad)
             if bad == "buoyant_forces" and n is not None:
@@ -118,6 +117,9 @@ class JSBSimModel:
 
     def _aero(self, aero: Node):
         self.aero_node = aero
+        h = aero.first("hysteresis_limits")   # the stall latch on the branch approached from below
+        self.hyst_max = (h.child_number("max") * (math.pi / 180 if h.attrs.get("unit") == "DEG" else 1.0)
+                         if h is not None else math.inf)
         for bad in ("aero_ref_pt_shift_x",):
             if aero.first(bad) is not None:
                 raise aero.first(bad).fail(f"<{bad}> is not supported")
@@ -227,11 +229,14 @@ class JSBSimModel:
         """(engine, quantity) for propulsion/engine[i]/thrust-lbs, n1, n2 of a modelled engine."""
         import re
 
-        m = re.fullmatch(r"propulsion/engine(?:\[(\d+)\])?/(thrust-lbs|n1|n2)", name)
-        if m is None:
+        m = re.fullmatch(r"propulsion/engine(?:\[(\d+)\])?/([\w-]+)", name)
+        if m is None or int(m.group(1) or 0) >= len(self.engines):
             return None
-        i = int(m.group(1) or 0)
-        return (self.engines[i], m.group(2)) if i < len(self.engines) else None
+        e = self.engines[int(m.group(1) or 0)]
+        ok = PROP_QUANTITIES if e.engine.kind in SHAFT_KINDS else ("thrust-lbs", "n1", "n2")
+        if m.group(2) not in ok or (m.group(2) == "n1" and e.engine.kind == "piston"):
+            return None
+        return e, m.group(2)
 
     def throttle_position(self, env, i: int):
         key = "fcs/throttle-pos-norm" + (f"[{i}]" if i else "")
@@ -242,6 +247,8 @@ class JSBSimModel:
         """An evaluation environment for n points: state inputs (English units) plus cut values."""
         values = dict(state)
         values.update(self.metrics)
+        if self.gear_down:
+            values["gear/gear-pos-norm"] = values["gear/gear-cmd-norm"] = 1.0
         for k, v in cuts.items():
             values[norm(k)] = v
         return Env(n, values, _Providers(self))
@@ -275,10 +282,8 @@ class JSBSimModel:
         M = np.zeros((3, env.n))
         cg = self.mass.cg_in + np.asarray(cg_shift_in)
         for e in self.engines:
-            T = env.get("propulsion/engine" + (f"[{e.index}]" if e.index else "") + "/thrust-lbs")
-            f = e.thruster.direction[:, None] * T
-            F += f
-            M += _cross(structural_to_body(e.thruster.location, cg), f)
+            f, mom = e.body_loads(env, self.throttle_position(env, e.index), cg)
+            F, M = F + f, M + mom
         return F, M
 
 
@@ -302,14 +307,15 @@ class _Providers(dict):
             return m.writers[name].steady
         if name == "aero/cl-squared":
             return lambda env: (env.get("__lift") / (env.get("aero/qbar-psf") * m.S)) ** 2
+        if name == "aero/stall-hyst-norm":
+            return lambda env: (env.get("aero/alpha-rad") > m.hyst_max) * 1.0
         if name in INPUTS:
             return INPUTS[name]
         ep = m._engine_property(name)
         if ep is not None:
             eng, what = ep
-            if what == "thrust-lbs":
-                return lambda env: eng.engine.thrust_lb(env, m.throttle_position(env, eng.index))
-            return lambda env: eng.engine.spool(what, m.throttle_position(env, eng.index))
+            return lambda env: eng.quantity(env, what, m.throttle_position(env, eng.index),
+                                            env.values.get("__cg_in", m.mass.cg_in))
         if name in m.declared:
             v = m.declared[name]
             return lambda env: v
@@ -328,6 +334,10 @@ def _builtin(m: JSBSimModel, env: Env, name: str):
             return np.abs(env.get(name.replace("fcs/mag-", "fcs/")))
     if name.startswith("fcs/throttle-pos-norm"):
         return env.get(name.replace("pos", "cmd"))
+    if name.startswith("fcs/mixture-"):   # the lever JSBSim's default (1); a position no FCS writes:
+        return 1.0 if "cmd" in name else math.nan   # the piston engine takes its best-power mixture
+    if name.startswith("fcs/advance-"):
+        return 1.0   # propeller lever forward (governor at maxrpm)
     return 0.0   # commands, unset surfaces, gear WOW, mixture
 
 
@@ -337,7 +347,7 @@ INPUTS = {
     "gear/gear-pos-norm": lambda env: 0.0, "gear/gear-cmd-norm": lambda env: 0.0, "gear/wow": lambda env: 0.0,
     "aero/mag-beta-rad": lambda env: np.abs(env.get("aero/beta-rad")),
     "aero/mag-beta-deg": lambda env: np.abs(env.get("aero/beta-deg")),
-    "aero/cl-squared": None,
+    "aero/cl-squared": None, "aero/stall-hyst-norm": None,
 }
 STATE_INPUTS = ("aero/alpha-rad", "aero/beta-rad", "aero/alpha-deg", "aero/beta-deg", "aero/qbar-psf",
                 "aero/qbarUW-psf", "aero/qbarUV-psf", "aero/bi2vel", "aero/ci2vel", "aero/alpha-wing-rad",

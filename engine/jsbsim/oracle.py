@@ -43,7 +43,9 @@ def new_fdm(path, debug: int = 0):
 class Oracle:
     """Forces and moments of one JSBSim model at given states, one point at a time."""
 
-    def __init__(self, path, n_engines: int, stepped: bool = False):
+    def __init__(self, path, n_engines: int, stepped: bool = False, gear: float = 0.0, hyst_max: float = float("inf")):
+        """``gear``: gear position (1 for fixed gear); ``hyst_max``: the stall latch's upper alpha
+        (JSBSim's latch is reset, by a pass at alpha 0, before a point below it)."""
         self.fdm = fdm = new_fdm(path)
         fdm["simulation/models/FGFCS/enabled"] = 0
         fdm["simulation/models/FGAccelerations/enabled"] = 0
@@ -54,16 +56,26 @@ class Oracle:
         self.stepped = stepped
         if stepped:
             fdm.set_dt(1e-6)
+        self.gear = gear
+        self.hyst_max = hyst_max
 
-    def evaluate(self, h_ft, alpha, beta, V_fps, p, q, r, props: dict, throttle=None):
+    def evaluate(self, h_ft, alpha, beta, V_fps, p, q, r, props: dict, throttle=None, read=(), settle=None):
         """Arrays (N,) of the state; ``props`` {name: (N,) or scalar} set before run_ic.
 
-        Returns (out (N, 12) as _READ, back (N, 7) the state JSBSim used as _BACK)."""
+        Returns (out (N, 12) as _READ, back (N, 7) the state JSBSim used as _BACK), and with
+        ``read`` (property names) a third array (N, len(read)) of those properties.  ``settle``
+        (seconds): instead of GetSteadyState, JSBSim runs at its own rate for that long with the
+        state frozen (FGPropagate off): governed propellers, whose governor GetSteadyState's 0.5 s
+        steps make oscillate, settle so."""
         fdm = self.fdm
         n = len(alpha)
         out = np.zeros((n, len(_READ)))
         back = np.zeros((n, len(_BACK)))
+        more = np.zeros((n, len(read)))
         for i in range(n):
+            if alpha[i] <= self.hyst_max and fdm["aero/stall-hyst-norm"] > 0.5:
+                fdm["ic/u-fps"], fdm["ic/v-fps"], fdm["ic/w-fps"] = 100.0, 0.0, 0.0
+                fdm.run_ic()
             ca, sa, cb, sb = np.cos(alpha[i]), np.sin(alpha[i]), np.cos(beta[i]), np.sin(beta[i])
             fdm["ic/h-sl-ft"] = float(np.broadcast_to(h_ft, (n,))[i])
             fdm["ic/u-fps"] = V_fps[i] * ca * cb
@@ -71,16 +83,29 @@ class Oracle:
             fdm["ic/w-fps"] = V_fps[i] * sa * cb
             fdm["ic/p-rad_sec"], fdm["ic/q-rad_sec"], fdm["ic/r-rad_sec"] = p[i], q[i], r[i]
             fdm["ic/phi-rad"] = fdm["ic/theta-rad"] = fdm["ic/psi-true-rad"] = 0.0
-            fdm["gear/gear-pos-norm"] = 0.0
-            fdm["gear/gear-cmd-norm"] = 0.0
+            fdm["gear/gear-pos-norm"] = fdm["gear/gear-cmd-norm"] = self.gear
             for k, v in props.items():
                 fdm[k] = float(np.broadcast_to(v, (n,))[i])
             if throttle is not None:
                 for e in range(self.n_engines):
                     fdm[f"fcs/throttle-pos-norm[{e}]"] = float(np.broadcast_to(throttle, (n,))[i])
+                    fdm[f"fcs/advance-pos-norm[{e}]"] = 1.0   # aeset's propeller lever: forward
                 fdm["propulsion/set-running"] = -1
+                for k, v in props.items():   # set-running puts the mixture lever at 1
+                    if k.startswith("fcs/mixture"):
+                        fdm[k] = float(np.broadcast_to(v, (n,))[i])
             fdm.run_ic()
-            if throttle is not None and not self.stepped:
+            if throttle is not None and settle:
+                fdm["propulsion/set-running"] = -1   # once more: a first start before run_ic may not catch
+                for k, v in props.items():
+                    if k.startswith(("fcs/mixture", "fcs/advance")) or k.endswith("blade-angle"):
+                        fdm[k] = float(np.broadcast_to(v, (n,))[i])
+                fdm.run_ic()
+                fdm["simulation/models/FGPropagate/enabled"] = 0
+                for _ in range(int(round(settle / fdm.get_delta_t()))):
+                    fdm.run()
+                fdm["simulation/models/FGPropagate/enabled"] = 1
+            elif throttle is not None and not self.stepped:
                 fdm.get_propulsion().get_steady_state()
                 fdm.run_ic()
             out[i, :6] = [fdm[k] for k in _READ[:6]]
@@ -89,7 +114,8 @@ class Oracle:
                 for _ in range(3):
                     fdm.run()
             out[i, 6:] = [fdm[k] for k in _READ[6:]] if self.n_engines else 0.0
-        return out, back
+            more[i] = [fdm[k] for k in read]
+        return (out, back, more) if read else (out, back)
 
 
 OMEGA_EARTH = 7.292115e-5            # rad/s (JSBSim's default planet)
@@ -99,7 +125,7 @@ EARTH_A_FT = 20925646.3255           # WGS84 semi-major axis, ft
 _TRIM_FDMS: dict = {}
 
 
-def level_trim(path, h_ft: float, vt_fps: float):
+def level_trim(path, h_ft: float, vt_fps: float, gear: float = 0.0, mixture: float | None = None, blades=None):
     """JSBSim's own longitudinal trim (do_trim(0)) at the equator heading north, gear up,
     engines running.  Returns a dict of the trimmed values, or None when JSBSim's trim fails.
 
@@ -116,9 +142,15 @@ def level_trim(path, h_ft: float, vt_fps: float):
     fdm["ic/gamma-deg"] = 0.0
     fdm["ic/psi-true-deg"] = 0.0
     fdm["ic/lat-geod-deg"] = 0.0
-    fdm["gear/gear-cmd-norm"] = 0.0
-    fdm["gear/gear-pos-norm"] = 0.0
+    fdm["gear/gear-cmd-norm"] = fdm["gear/gear-pos-norm"] = gear
+    for i in range(fdm.get_propulsion().get_num_engines()):
+        fdm[f"fcs/advance-cmd-norm[{i}]"] = 1.0   # propeller lever forward (aeset's default)
     fdm["propulsion/set-running"] = -1
+    for i in range(fdm.get_propulsion().get_num_engines() if mixture is not None else 0):
+        fdm[f"fcs/mixture-cmd-norm[{i}]"] = mixture   # after set-running, which sets the lever to 1
+    for i, angle in enumerate(blades or ()):   # a governed propeller held at the given blade angle
+        fdm[f"propulsion/engine[{i}]/constant-speed-mode"] = 0
+        fdm[f"propulsion/engine[{i}]/blade-angle"] = angle
     t0 = time.perf_counter()
     try:
         fdm.run_ic()
@@ -148,7 +180,13 @@ def compare_level_trim(ac, h_m: float, vt_mps: float) -> dict:
     from ..atmosphere import FlightCondition
     from ..trim import trim
 
-    j = level_trim(ac.path, h_m / FT, vt_mps / FT)
+    pistons = [e.engine.engine for e in ac.model.m.engines if getattr(e.engine, "kind", "") == "piston"]
+    mix = None
+    if pistons and not any(k.startswith("fcs/mixture-pos-norm") for k in ac.model.m.writers):
+        from .atmosphere import air_english   # JSBSim's engines get aeset's best-power mixture
+
+        mix = float(pistons[0].best_mixture(air_english(h_m / FT)["P"] * 47.88))
+    j = level_trim(ac.path, h_m / FT, vt_mps / FT, 1.0 if ac.model.m.gear_down else 0.0, mix)
     out = {"aircraft": ac.name, "altitude": h_m, "V": vt_mps, "jsbsim": j}
     fc = FlightCondition.from_speed(h_m, vt_mps if j is None else j["vt_fps"] * FT, "jsbsim")
     if j is not None:
@@ -196,7 +234,8 @@ def force_check(ac, seed: int = 12, per_altitude: int = 100) -> dict:
 
     bu = ac.model
     m = bu.m
-    orc = Oracle(m.path, len(m.engines), stepped=any(e.engine.kind == "rocket" for e in m.engines))
+    orc = Oracle(m.path, len(m.engines), stepped=any(e.engine.kind == "rocket" for e in m.engines),
+                 gear=1.0 if m.gear_down else 0.0, hyst_max=m.hyst_max)
     rng = np.random.default_rng(seed)
     worst = dict.fromkeys(("aero_force", "aero_moment", "thrust_force", "thrust_moment"), 0.0)
     n = 0

@@ -6,7 +6,8 @@ spool speeds settled (N2 normalised = throttle position t = min(throttle, 1)):
     AugMethod 1: T = Tmax A above t = 0.99     A: AugThrust table
     AugMethod 2: T += (Tmax A - T) min(throttle - 1, 1) for throttle > 1
     T *= 1 - bleed demand
-Rockets: engine/jsbsim/rocket.py.  A ``direct`` thruster passes the engine thrust along its
+Pistons and turboprops drive propellers (piston.py, turboprop.py, propeller.py; their steady
+state, power absorbed = power delivered, in steady.py).  Rockets: engine/jsbsim/rocket.py.  A ``direct`` thruster passes the engine thrust along its
 direction (orient pitch, yaw: (cos p cos y, cos p sin y, -sin p), FGForce.cpp) at its location;
 a ``nozzle`` (rockets) does the same with the ambient-pressure loss on its exit area.
 """
@@ -92,10 +93,9 @@ class Turbine:
 class Thruster:
     def __init__(self, node: Node, folders):
         self.node = node
-        body = include(node, folders)
-        if body.tag not in ("direct", "nozzle"):
-            raise node.fail(f"thruster <{body.tag}> is not supported (only direct thrusters and nozzles; "
-                            "propellers are a separate issue)")
+        self.body = body = include(node, folders)
+        if body.tag not in ("direct", "nozzle", "propeller"):
+            raise node.fail(f"thruster <{body.tag}> is not supported (direct thrusters, nozzles and propellers)")
         self.kind = body.tag
         self.area = body.child_number("area", "FT2") if body.tag == "nozzle" else 0.0
         loc = node.first("location")
@@ -111,6 +111,13 @@ class Engine:
         self.node = node
         self.index = index
         body = include(node, folders)
+        tn = node.first("thruster")
+        if tn is None:
+            raise node.fail("engine without <thruster>")
+        self.thruster = Thruster(tn, folders)
+        shaft = body.tag in SHAFT_ENGINES
+        if shaft != (self.thruster.body.tag == "propeller"):
+            raise tn.fail(f"engine <{body.tag}> with thruster <{self.thruster.body.tag}> is not supported")
         if body.tag == "turbine_engine":
             self.engine = Turbine(body)
         elif body.tag == "rocket_engine":
@@ -118,12 +125,49 @@ class Engine:
 
             self.engine = Rocket(body)
             self.engine.starved = starved(node, list(tanks))
+        elif shaft:
+            from .propeller import Propeller
+            from .steady import PropUnit
+
+            self.engine = PropUnit(SHAFT_ENGINES[body.tag](body), Propeller(self.thruster.body, tn), index)
         else:
-            raise node.fail(f"engine <{body.tag}> is not supported (turbines only; piston and propeller "
-                            "aircraft are a separate issue)")
-        tn = node.first("thruster")
-        if tn is None:
-            raise node.fail("engine without <thruster>")
-        self.thruster = Thruster(tn, folders)
+            raise node.fail(f"engine <{body.tag}> is not supported (turbines, rockets, pistons and turboprops)")
         if self.engine.kind == "rocket":
             self.engine.nozzle_area = self.thruster.area
+
+    def quantity(self, env, what: str, throttle, cg_in):
+        """A propulsion/engine[i]/... property at steady state."""
+        if self.engine.kind not in SHAFT_KINDS:
+            return self.engine.thrust_lb(env, throttle) if what == "thrust-lbs" else self.engine.spool(what, throttle)
+        return self.engine.quantity(env, what, throttle, cg_in)
+
+    def body_loads(self, env, throttle, cg_in):
+        """Thrust force (lbf) and moment about the cg (lbf ft), each (3, N)."""
+        if self.engine.kind in SHAFT_KINDS:
+            return self.engine.body_loads(env, throttle, cg_in)
+        from .mass import structural_to_body
+
+        T = env.get("propulsion/engine" + (f"[{self.index}]" if self.index else "") + "/thrust-lbs")
+        f = self.thruster.direction[:, None] * T
+        r = structural_to_body(self.thruster.location, cg_in)
+        return f, np.stack([r[1] * f[2] - r[2] * f[1], r[2] * f[0] - r[0] * f[2], r[0] * f[1] - r[1] * f[0]])
+
+
+def _piston(body):
+    from .piston import Piston
+
+    return Piston(body)
+
+
+def _turboprop(body):
+    from .turboprop import TurboProp
+
+    return TurboProp(body)
+
+
+SHAFT_ENGINES = {"piston_engine": _piston, "turboprop_engine": _turboprop}
+SHAFT_KINDS = ("piston", "turboprop")
+# what a propeller-driven engine publishes (propulsion/engine[i]/NAME)
+PROP_QUANTITIES = ("thrust-lbs", "engine-rpm", "propeller-rpm", "prop-induced-velocity_fps", "advance-ratio",
+                   "blade-angle", "helical-tip-Mach", "power-hp", "propeller-power-ftlbps", "propeller-torque-ftlb",
+                   "map-inhg", "n1", "thrust-coefficient")

@@ -1,0 +1,179 @@
+"""An engine driving a propeller at steady state: power absorbed = power delivered, N points at once.
+
+JSBSim time-marches the propeller speed (FGPropeller::Calculate: d(RPM)/dt from the excess torque;
+FGPropulsion::GetSteadyState repeats it until the thrust settles).  Its fixed point is solved here
+directly, inside the propulsion evaluation, so the trim's unknowns stay those of the equations
+of motion (docs/jsbsim.md says why):
+- fixed pitch, or variable pitch without a governor (blade angle at minpitch): the propeller
+  speed n with P_engine(n G) = P_absorbed(n), G the gear ratio;
+- constant speed: the governor holds n = minrpm + (maxrpm - minrpm) advance and the blade angle
+  solves the balance; where the engine cannot hold that speed at the blade angle's stop (or
+  over-speeds at the other), the angle stays at the stop and n solves the balance.
+Roots: the highest sign change from surplus to deficit on a geometric grid of speeds (the stable
+root JSBSim's time marching settles on), then bracketed Illinois iterations to 1e-12 relative.
+"""
+from __future__ import annotations
+
+import numpy as np
+
+HP = 550.0   # ft lbf/s per hp
+GRID = 28
+ITERATIONS = 60
+
+
+def solve_bracketed(f, lo, hi, rtol=1e-13):
+    """Roots of f (vectorised) in [lo, hi] by the Illinois method, lo, hi arrays (N,).
+
+    Where f does not change sign on the grid the end with the smaller |f| is returned."""
+    n = np.size(lo)
+    xs = lo[None, :] * (hi / lo)[None, :] ** np.linspace(0.0, 1.0, GRID)[:, None]
+    fs = f(xs.ravel(), tile=GRID).reshape(GRID, n)
+    change = (fs[:-1] > 0) & (fs[1:] <= 0)
+    idx = np.where(change.any(axis=0), GRID - 2 - np.argmax(change[::-1], axis=0), -1)
+    cols = np.arange(n)
+    ok = idx >= 0
+    i = np.where(ok, idx, 0)
+    a, b = xs[i, cols], xs[i + 1, cols]
+    fa, fb = fs[i, cols], fs[i + 1, cols]
+    end = np.where(np.abs(fs[0]) < np.abs(fs[-1]), xs[0], xs[-1])
+    side = 0
+    for _ in range(ITERATIONS):
+        with np.errstate(divide="ignore", invalid="ignore"):
+            c = np.where(fa != fb, b - fb * (b - a) / (fb - fa), 0.5 * (a + b))
+        c = np.where(ok & (c > np.minimum(a, b)) & (c < np.maximum(a, b)), c, 0.5 * (a + b))
+        fc = f(c)
+        left = fc * fa > 0     # root in [c, b]
+        a_new = np.where(left, c, a)
+        fa_new = np.where(left, fc, fa)
+        b_new = np.where(left, b, c)
+        fb_new = np.where(left, fb, fc)
+        # Illinois: halve the retained end's value when the same end is kept twice
+        fb_new = np.where(left & (side == 1), 0.5 * fb_new, fb_new)
+        fa_new = np.where(~left & (side == -1), 0.5 * fa_new, fa_new)
+        side = np.where(left, 1, -1)
+        a, b, fa, fb = a_new, b_new, fa_new, fb_new
+        if np.all(~ok | (np.abs(b - a) <= rtol * np.abs(b)) | (fc == 0)):
+            break
+    with np.errstate(divide="ignore", invalid="ignore"):
+        root = np.where(fa != fb, b - fb * (b - a) / (fb - fa), 0.5 * (a + b))
+    root = np.where((root >= np.minimum(a, b)) & (root <= np.maximum(a, b)), root, 0.5 * (a + b))
+    return np.where(ok, root, end)
+
+
+class PropUnit:
+    """An engine (piston or turboprop) with its propeller: the steady state and its loads."""
+
+    def __init__(self, engine, propeller, index: int):
+        self.engine = engine
+        self.prop = propeller
+        self.index = index
+        self.kind = engine.kind
+        self.refs = list(engine.refs)
+        e = engine
+        lo_engine = 0.5 * getattr(e, "idle_rpm", 0.0) or 0.2 * getattr(e, "max_rpm", 1000.0)
+        hi_engine = 3.0 * max(getattr(e, "max_rpm", 0.0), self.prop.max_rpm * self.prop.gear_ratio, 1.0)
+        self.rpm_span = (max(lo_engine, 1.0) / self.prop.gear_ratio, hi_engine / self.prop.gear_ratio)
+
+    def _sfx(self):
+        return f"[{self.index}]" if self.index else ""
+
+    def steady(self, env, throttle, cg_in):
+        """The steady state at each point (cached in the batch): dict of arrays (N,)."""
+        key = f"__propunit{self.index}"
+        if key in env.values:
+            return env.values[key]
+        n = env.n
+        prop, eng = self.prop, self.engine
+        local = prop.local_velocity(env, cg_in)
+        vel = local[0]
+        rho = env.get("atmosphere/rho-slugs_ft3") * np.ones(n)
+        a = env.get("atmosphere/a-fps") * np.ones(n)
+        throttle = np.broadcast_to(np.asarray(throttle, dtype=float), (n,))
+        extra = eng.inputs(env, self._sfx()) if hasattr(eng, "inputs") else {}
+
+        def balance(rpm, pitch, tile=1):
+            """Power surplus (ft lbf/s) at propeller speeds and blade angles given for each
+            point repeated ``tile`` times."""
+            rep = (lambda x: np.tile(np.broadcast_to(x, (n,)), tile))
+            p_eng = eng.power_hp(_Tiled(env, tile), rpm * prop.gear_ratio, rep(throttle),
+                                 **{k: rep(v) for k, v in extra.items()}) * HP
+            _, p_abs, _, _ = prop.at(rpm, pitch, rep(vel), rep(rho), rep(a))
+            return p_eng - p_abs
+
+        lo = np.full(n, self.rpm_span[0])
+        hi = np.full(n, self.rpm_span[1])
+        pitch = np.full(n, prop.min_pitch)
+        if prop.variable and prop.constant_speed:
+            advance = np.broadcast_to(np.asarray(env.get("fcs/advance-pos-norm" + self._sfx()), dtype=float), (n,))
+            gov = prop.min_rpm + (prop.max_rpm - prop.min_rpm) * advance
+            at_stop_lo = balance(gov, np.full(n, prop.min_pitch)) <= 0   # cannot hold gov even at fine pitch
+            at_stop_hi = balance(gov, np.full(n, prop.max_pitch)) >= 0   # over-speeds even at coarse pitch
+            pitch = self._pitch(balance, gov, n)
+            pitch = np.where(at_stop_lo, prop.min_pitch, np.where(at_stop_hi, prop.max_pitch, pitch))
+            free = at_stop_lo | at_stop_hi
+            rpm = np.where(free, self._rpm(balance, pitch, lo, hi, n), gov)
+        else:
+            rpm = self._rpm(balance, pitch, lo, hi, n)
+        thrust, p_abs, J, mtip = prop.at(rpm, pitch, vel, rho, a)
+        vi = prop.induced_velocity(thrust, vel, rho)
+        out = {"ct": thrust / (rho * (rpm / 60.0) ** 2 * prop.D ** 4), "rpm": rpm, "pitch": pitch, "thrust": thrust, "power": p_abs, "J": J, "mtip": mtip,
+               "vi": vi, "local": local, "throttle": throttle, "extra": extra}
+        env.values[key] = out
+        return out
+
+    def surplus(self, env, throttle, cg_in, rpm):
+        """Power surplus over power absorbed, relative, at propeller speeds ``rpm`` (N,) with the
+        steady blade angle: zero at every steady state (there can be several: a windmilling
+        propeller's power curve may fold)."""
+        s = self.steady(env, throttle, cg_in)
+        p_eng = self.engine.power_hp(env, rpm * self.prop.gear_ratio, s["throttle"], **s["extra"]) * HP
+        rho, a = env.get("atmosphere/rho-slugs_ft3"), env.get("atmosphere/a-fps")
+        _, p_abs, _, _ = self.prop.at(rpm, s["pitch"], s["local"][0], rho, a)
+        return (p_eng - p_abs) / np.maximum(np.abs(p_abs), 1.0)
+
+    def _rpm(self, balance, pitch, lo, hi, n):
+        return solve_bracketed(lambda x, tile=1: balance(x, np.tile(pitch, tile), tile), lo, hi)
+
+    def _pitch(self, balance, gov, n):
+        """Blade angle holding the governed speed (power absorbed rises with the angle)."""
+        p = self.prop
+        lo = np.full(n, p.min_pitch)
+        hi = np.full(n, p.max_pitch)
+        shift = 1.0 - p.min_pitch   # the solver's grid is geometric: work on angle + shift > 0
+        return solve_bracketed(lambda x, tile=1: balance(np.tile(gov, tile), x - shift, tile),
+                               lo + shift, hi + shift) - shift
+
+    def quantity(self, env, what, throttle, cg_in):
+        s = self.steady(env, throttle, cg_in)
+        g = self.prop.gear_ratio
+        table = {"thrust-lbs": s["thrust"], "engine-rpm": s["rpm"] * g, "propeller-rpm": s["rpm"],
+                 "prop-induced-velocity_fps": s["vi"], "advance-ratio": s["J"], "blade-angle": s["pitch"],
+                 "helical-tip-Mach": s["mtip"], "thrust-coefficient": s["ct"], "power-hp": s["power"] / HP, "propeller-power-ftlbps": s["power"],
+                 "propeller-torque-ftlb": -self.prop.sense * s["power"] / np.maximum(0.01, s["rpm"] / 60 * 2 * np.pi)}
+        if what == "mixture":
+            return s["extra"].get("mixture")
+        if what in table:
+            return table[what]
+        v = self.engine.quantity(env, what, s["rpm"] * g, s["throttle"])
+        if v is None:
+            raise KeyError(what)
+        return v
+
+    def body_loads(self, env, throttle, cg_in):
+        s = self.steady(env, throttle, cg_in)
+        return self.prop.loads(env, cg_in, s["local"], s["thrust"], s["rpm"], s["power"], s["vi"])
+
+
+class _Tiled:
+    """An environment view whose per-point values are repeated ``tile`` times (grid evaluation)."""
+
+    def __init__(self, env, tile):
+        self.env = env
+        self.tile = tile
+        self.n = env.n * tile
+
+    def get(self, name):
+        v = self.env.get(name)
+        if self.tile == 1 or np.ndim(v) == 0 or np.size(v) == 1:
+            return v
+        return np.tile(v, self.tile)
