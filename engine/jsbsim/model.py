@@ -20,7 +20,7 @@ from . import atmosphere as jatm
 from .fcs import Component, components, declared
 from .functions import Env, Expr, compile_function
 from .mass import mass_properties, structural_to_body
-from .propulsion import PROP_QUANTITIES, SHAFT_KINDS, Engine, Tank
+from .propulsion import Engine, Tank, engine_property
 from .xml import JSBSimError, Node, include, parse
 
 LBF = 4.4482216152605
@@ -226,17 +226,7 @@ class JSBSimModel:
         return any(name == f"fcs/{c}-cmd-norm" for c in COMMANDS)
 
     def _engine_property(self, name: str):
-        """(engine, quantity) for propulsion/engine[i]/thrust-lbs, n1, n2 of a modelled engine."""
-        import re
-
-        m = re.fullmatch(r"propulsion/engine(?:\[(\d+)\])?/([\w-]+)", name)
-        if m is None or int(m.group(1) or 0) >= len(self.engines):
-            return None
-        e = self.engines[int(m.group(1) or 0)]
-        ok = PROP_QUANTITIES if e.engine.kind in SHAFT_KINDS else ("thrust-lbs", "n1", "n2")
-        if m.group(2) not in ok or (m.group(2) == "n1" and e.engine.kind == "piston"):
-            return None
-        return e, m.group(2)
+        return engine_property(self.engines, name)
 
     def throttle_position(self, env, i: int):
         key = "fcs/throttle-pos-norm" + (f"[{i}]" if i else "")

@@ -171,3 +171,18 @@ SHAFT_KINDS = ("piston", "turboprop")
 PROP_QUANTITIES = ("thrust-lbs", "engine-rpm", "propeller-rpm", "prop-induced-velocity_fps", "advance-ratio",
                    "blade-angle", "helical-tip-Mach", "power-hp", "propeller-power-ftlbps", "propeller-torque-ftlb",
                    "map-inhg", "n1", "thrust-coefficient")
+
+
+def engine_property(engines, name: str):
+    """(engine, quantity) for a propulsion/engine[i]/... property a modelled engine publishes
+    (turbines and rockets: thrust-lbs, n1, n2; propeller engines: PROP_QUANTITIES), else None."""
+    import re
+
+    m = re.fullmatch(r"propulsion/engine(?:\[(\d+)\])?/([\w-]+)", name)
+    if m is None or int(m.group(1) or 0) >= len(engines):
+        return None
+    e = engines[int(m.group(1) or 0)]
+    ok = PROP_QUANTITIES if e.engine.kind in SHAFT_KINDS else ("thrust-lbs", "n1", "n2")
+    if m.group(2) not in ok or (m.group(2) == "n1" and e.engine.kind == "piston"):
+        return None
+    return e, m.group(2)
