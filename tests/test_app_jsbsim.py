@@ -41,7 +41,8 @@ def test_jsbsim_models_are_listed_after_the_builtin_aircraft(served):
     assert all(not n.startswith("jsbsim:") for n in names[:first_jsb])
     assert all(n.startswith("jsbsim:") for n in names[first_jsb:])
     assert "jsbsim:f16" in names and "jsbsim:737" in names and "f16" in names[:first_jsb]
-    assert "jsbsim:c172p" not in names   # listed by `aeset aircraft` as not supported, not offered
+    assert "jsbsim:p51d" not in names   # listed by `aeset aircraft` as not supported, not offered
+    assert "jsbsim:c172p" in names   # a propeller aircraft
     assert f"jsbsim:{(own / 'myf16' / 'myf16.xml').resolve()}" in names   # --jsbsim-dir
 
 
