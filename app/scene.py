@@ -23,6 +23,7 @@ from aeset.engine.status import Status
 from aeset.engine.units import display_value
 
 from .style import CLASS_STYLE, LIMIT_COLORS, limit_group
+from .surfaces import curve_segments, surface_meshes  # noqa: F401  (re-exported: the scene's geometry)
 
 EXTENT = 10.0  # scene units spanned by each in-plane axis
 STACK_HEIGHT = 6.0  # scene units spanned by a stack's layers (at most MAX_LAYER_GAP apart)
@@ -149,6 +150,24 @@ def level_markers(section: Section, layout: Layout, variable: str, layer: int = 
     return out
 
 
+def layer_points(section: Section, layout: Layout, layer: int = 0, colouring: str = "class"):
+    """Every attainable point of a layer as one dot each, for a stack's faint layers: (positions
+    (N, 3), colours (N, 3) uint8) by stability class or, for a level ``colouring``, by level."""
+    att = _layer_view(section, "status", layer) == Status.ATTAINABLE
+    if colouring == "class":
+        cls = _layer_view(section, "stability", layer)
+        table = {int(c): CLASS_STYLE[c.key].color for c in StabilityClass.classes()}
+        keys = cls
+    else:
+        from .style import HQ_COLORS
+
+        table, keys = HQ_COLORS, _layer_view(section, colouring, layer)
+    att &= np.isin(keys, list(table))
+    i, j = np.nonzero(att)
+    colors = np.array([table[int(c)] for c in keys[i, j]], dtype=np.uint8).reshape(-1, 3)
+    return layout.positions(i, j, layer), colors
+
+
 def unattainable_points(section: Section, layout: Layout, layer: int = 0) -> np.ndarray:
     """(N, 3) positions of unattainable grid points (drawn faint)."""
     st = _layer_view(section, "status", layer)
@@ -167,45 +186,6 @@ def boundary_points(section: Section, layout: Layout, layer: int = 0):
     groups = [limit_group(names[k]) for k in lim[i, j]]
     colors = np.array([LIMIT_COLORS[g] for g in groups], dtype=np.uint8).reshape(-1, 3)
     return layout.positions(i, j, layer), colors, groups
-
-
-def _fractional_index(axis_values: np.ndarray, values: np.ndarray) -> np.ndarray:
-    """Where values lie on a grid axis, in (fractional) grid steps."""
-    return np.interp(values, axis_values, np.arange(axis_values.size, dtype=float))
-
-
-def curve_segments(section: Section, layout: Layout) -> list[tuple[str, np.ndarray]]:
-    """A 2-D section's boundary curves as scene line segments: (kind, segments (S, 2, 3) float32),
-    one entry per kind present, just over the markers' plane."""
-    if len(section.shape) != 2 or not section.curves:
-        return []
-    dx, dy = layout.spacing
-    out: dict[str, list] = {}
-    for c in section.curves:
-        i = _fractional_index(section.axes[0].values, c.points[:, 0])
-        j = _fractional_index(section.axes[1].values, c.points[:, 1])
-        p = np.stack([i * dx, j * dy, np.full(i.shape, 0.04)], axis=1)
-        if c.closed:
-            p = np.r_[p, p[:1]]
-        if len(p) > 1:
-            out.setdefault(c.kind, []).append(np.stack([p[:-1], p[1:]], axis=1))
-    return [(k, np.concatenate(v).astype(np.float32)) for k, v in out.items()]
-
-
-def surface_meshes(section: Section, layout: Layout) -> list[tuple[str, np.ndarray, np.ndarray]]:
-    """A stack's level surfaces in scene coordinates: (kind, vertices (V, 3) float32, faces (F, 3))."""
-    if len(section.shape) != 3:
-        return []
-    dx, dy = layout.spacing
-    out = []
-    for s in section.surfaces:
-        v = np.asarray(s["vertices"], float)
-        f = np.asarray(s["faces"], np.uint32)
-        if not len(f):
-            continue
-        i, j, k = (_fractional_index(a.values, v[:, d]) for d, a in enumerate(section.axes))
-        out.append((s["kind"], np.stack([i * dx, j * dy, k * layout.layer_gap], axis=1).astype(np.float32), f))
-    return out
 
 
 def _same(a, b, tol=1e-9) -> bool:
@@ -366,5 +346,5 @@ def axis_ticks(section: Section, layout: Layout):
     return labels, np.asarray(segs, dtype=np.float32)
 
 
-__all__ = ["Layout", "layout_for", "MarkerSet", "class_markers", "unattainable_points", "boundary_points",
+__all__ = ["Layout", "layout_for", "MarkerSet", "class_markers", "layer_points", "curve_segments", "surface_meshes", "unattainable_points", "boundary_points",
            "axis_ticks", "alternate_points", "title_position", "line_in_section", "line_points", "axis_title", "nice_ticks", "EXTENT"]

@@ -1,11 +1,19 @@
 """The scene of one tab: every scene handle of the shown section, its point and its line.
 
-``show(section)`` builds the section's nodes once (per layer: one batched mesh per stability
-class, the unattainable dots, the limit boundary; the frame, ticks, axis titles and a title).
+``show(section)`` builds the section's nodes once (per layer: one mesh per stability class, the
+unattainable dots, the limit boundary; the frame, ticks, axis titles and a title).
 Checkboxes only toggle ``visible`` or ``opacity`` of those handles (``apply_options``);
 nothing is rebuilt.  ``show_point`` and ``show_line`` replace only their own marks, and
 ``show(None)`` removes everything.  The caller holds the tab's lock, so the worker thread
 and viser's callback threads never replace handles at once.
+
+Drawing cost.  Orbiting in software WebGL (no GPU) costs about in proportion to the triangles
+drawn, and a translucent mesh costs twice an opaque one, so (``bench/app_orbit.py``): markers
+are opaque; a stack's layers other than the highlighted one are one point cloud each (a dot per
+point, its class colour washed towards white by the Faint slider) instead of glyph meshes; lines
+have a thickness in screen pixels (world-unit lines get a second, antialiasing pass); the
+surfaces are simplified (``surfaces.cluster``).  ``refill_faint`` updates a faint layer's dots
+in place.
 
 Camera: the section is framed in the part of the canvas that the panel leaves free (the
 panel floats over the right ``PANEL_PX`` pixels), from the canvas size the browser reports.
@@ -20,10 +28,12 @@ import numpy as np
 from aeset.engine.section import Section
 
 from . import scene
-from .style import CURVE_STYLE, FRAME_COLOR, LINE_COLOR, SCENE_AMBIENT, UNATTAINABLE, marker_mesh, scene_color, scene_mesh_color
+from .style import (CURVE_STYLE, FRAME_COLOR, LIMIT_COLORS, LINE_COLOR, SCENE_AMBIENT, UNATTAINABLE, marker_mesh,
+                    scene_color, scene_mesh_color)
 
 PANEL_PX = 336  # viser's medium control panel (20 em of 16 px) and its margin
-FAINT = 0.25  # opacity of the layers of a stack other than the highlighted one
+FAINT = 0.25  # how much of its class colour a dot of a stack's other layers keeps (the rest white)
+FAINT_DOT = 1.2  # a faint dot's diameter, in marker radii (a glyph spans 2; a dot is not foreshortened)
 SURFACE_OPACITY = 0.35  # the boundary surfaces of a stack: translucent, the markers show through
 
 
@@ -37,7 +47,7 @@ class ViewOptions:
     curves: bool = True  # boundary curves (sections) and surfaces (stacks)
     colouring: str = "class"  # or a section variable of handling-qualities levels (panel.COLOURINGS)
 
-    faint: float = FAINT  # opacity of a stack's layers other than the highlighted one
+    faint: float = FAINT  # colour strength of a stack's layers other than the highlighted one
 
 
 class View:
@@ -66,7 +76,7 @@ class View:
     # -- the section ---------------------------------------------------------------------
     def _clear(self) -> None:
         for d in self.layers:
-            for h in d["classes"] + [d["unattainable"], d["boundary"], d.get("alternates")]:
+            for h in d["classes"] + [d["unattainable"], d["boundary"], d.get("alternates"), d.get("faint")]:
                 if h is not None:
                     h.remove()
         for h in self.static + self.boundaries:
@@ -92,7 +102,7 @@ class View:
         r = lay.marker_radius
         with self.client.atomic():
             for k in range(lay.layers):
-                d = {"classes": [], "unattainable": None, "boundary": None, "alternates": None}
+                d = {"classes": [], "unattainable": None, "boundary": None, "alternates": None, "faint": None}
                 for m in scene.class_markers(section, lay, k):
                     d["classes"].append(self._markers(f"/aeset/L{k}/{m.key}", m, r))
                 pts = scene.unattainable_points(section, lay, k)
@@ -115,15 +125,17 @@ class View:
                 self.layers.append(d)
             for kind, segs in scene.curve_segments(section, lay):
                 color, width, _ = CURVE_STYLE[kind]
-                self.boundaries.append(sc.add_line_segments(f"/aeset/curves/{kind}", segs, color,
-                                                            thickness=0.1 * width * r, visible=options.curves))
-            for kind, v, f in scene.surface_meshes(section, lay):
+                self.boundaries.append(sc.add_line_segments(f"/aeset/curves/{kind}", segs, color, thickness=width,
+                                                            thickness_units="screen", visible=options.curves))
+            for kind, group, v, f in scene.surface_meshes(section, lay):
+                color = CURVE_STYLE[kind][0] if group is None else LIMIT_COLORS.get(group, UNATTAINABLE.color)
                 self.boundaries.append(sc.add_mesh_simple(
-                    f"/aeset/surfaces/{kind}", v, f, color=CURVE_STYLE[kind][0], opacity=SURFACE_OPACITY,
-                    side="double", flat_shading=False, cast_shadow=False, receive_shadow=False,
-                    visible=options.curves))
+                    f"/aeset/surfaces/{kind}" + (f"/{group}" if group else ""), v, f, color=scene_mesh_color(color),
+                    opacity=SURFACE_OPACITY, side="double", flat_shading=False, cast_shadow=False,
+                    receive_shadow=False, visible=options.curves))
             labels, segs = scene.axis_ticks(section, lay)
-            self.static.append(sc.add_line_segments("/aeset/frame", segs, FRAME_COLOR, thickness=0.02))
+            self.static.append(sc.add_line_segments("/aeset/frame", segs, FRAME_COLOR, thickness=1.0,
+                                                    thickness_units="screen"))
             for n_, (text, pos, anchor) in enumerate(labels):
                 self.static.append(sc.add_label(f"/aeset/label{n_}", text, position=tuple(pos), anchor=anchor,
                                                 font_screen_scale=0.9))
@@ -178,15 +190,17 @@ class View:
             for k, h in hs:
                 shown = (options.layers_visible[k] if k < len(options.layers_visible) else True) and \
                     not (options.only_layer and k != options.layer)
-                h.visible = shown and var == options.colouring
-                h.opacity = options.faint if (n > 1 and k != options.layer) else None
+                h.visible = shown and var == options.colouring and not (n > 1 and k != options.layer)
         for k, d in enumerate(self.layers):
             shown = (options.layers_visible[k] if k < len(options.layers_visible) else True) and \
                     not (options.only_layer and k != options.layer)
             faint = n > 1 and k != options.layer
             for h in d["classes"]:
-                h.visible = shown and by_class
-                h.opacity = options.faint if faint else None
+                h.visible = shown and by_class and not faint
+            if shown and faint:
+                self.refill_faint(k)
+            if d.get("faint") is not None:
+                d["faint"].visible = shown and faint
             if d["unattainable"] is not None:
                 d["unattainable"].visible = shown and options.unattainable and not faint
             if d["boundary"] is not None:
@@ -197,6 +211,33 @@ class View:
             h.visible = self._line_layer_shown()
         for h in self.boundaries:
             h.visible = options.curves
+
+    def refill_faint(self, k: int, force: bool = False) -> None:
+        """Layer ``k``'s faint dots for the shown section, colouring and Faint strength (sent only
+        when one of them changed, or ``force``: a live step gave the layer new classes)."""
+        d, o = self.layers[k], self.options
+        colouring = "class" if o.colouring == "class" or o.colouring not in self.section.data else o.colouring
+        key = (colouring, float(o.faint))
+        if d.get("faint_key") == key and not force:
+            return
+        pos, cols = scene.layer_points(self.section, self.layout, k, colouring)
+        a = float(np.clip(o.faint, 0.0, 1.0))
+        cols = np.rint(a * cols + (1.0 - a) * 255.0).astype(np.uint8)
+        pos = (pos - [0.0, 0.0, 0.005]).astype(np.float32)  # under the pick ring and a line
+        h = d.get("faint")
+        with self.client.atomic():
+            if h is not None and len(h.points) == len(pos) and len(pos):  # in place
+                h.colors = cols
+                h.points = pos
+            else:
+                if h is not None:
+                    h.remove()
+                d["faint"] = None
+                if len(pos):
+                    d["faint"] = self.client.scene.add_point_cloud(
+                        f"/aeset/L{k}/faint", pos, cols, point_size=FAINT_DOT * self.layout.marker_radius,
+                        point_shape="circle", point_shading="flat")
+        d["faint_key"] = key
 
     # -- camera --------------------------------------------------------------------------
     def aim(self, kind: str) -> bool:
@@ -279,8 +320,8 @@ class View:
         with self.client.atomic():
             if pair.any():
                 segs = np.stack([pos[:-1][pair], pos[1:][pair]], axis=1).astype(np.float32)
-                self.line_handles.append(sc.add_line_segments("/aeset/line/path", segs, LINE_COLOR,
-                                                              thickness=0.25 * r, visible=visible))
+                self.line_handles.append(sc.add_line_segments("/aeset/line/path", segs, LINE_COLOR, thickness=3.0,
+                                                              thickness_units="screen", visible=visible))
             if att.any():
                 self.line_handles.append(sc.add_point_cloud(
                     "/aeset/line/points", pos[att].astype(np.float32), LINE_COLOR, point_size=0.45 * r,

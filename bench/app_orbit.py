@@ -1,21 +1,30 @@
-"""How large a section still orbits smoothly in headless Chromium (software WebGL).
+"""How large a section or stack still orbits smoothly in headless Chromium (software WebGL).
 
     python bench/app_orbit.py [--sizes 40,70,100] [--stack 40x40x12] [--seconds 3] [--fps 15]
 
-One explorer and one headless system Chromium tab (``aeset.app.studio.Studio``).  For each N,
-an f16-sl reduced alpha x beta section of N x N points (computed once, cached) is shown in
-the tab through the session (beyond the panel's 100-per-axis limit the section is shown
-directly), the scene is waited for by its pixels, then the camera is orbited by a real mouse
-drag in the canvas for a few seconds while the page counts requestAnimationFrame frames.
-Each grid is drawn both ways the view can draw markers, in the same browser: 'batched' (one
-instanced mesh per class, the old way) and 'merged' (one plain mesh per class holding every
-marker's triangles, the default); the ratio merged/batched is printed per grid.  Prints a
-table (grid, mode, markers drawn, frames per second, median and 95th-percentile frame time)
-and the largest grid at or above the smooth threshold (default 15 fps) per mode.
+One explorer and one headless system Chromium tab (``aeset.app.studio.Studio``).  For each grid
+(an f16-sl reduced alpha x beta section of N x N points, or a stack of them over omega_v;
+computed once, cached) the scene is drawn two ways in the same browser, one after the other:
+
+- 'before': the scene as the explorer drew it before this renderer (drawn here by
+  ``draw_before``): glyph meshes on every layer, the layers other than the highlighted one
+  translucent (opacity 0.25), lines 'world'-thick, the stack's surfaces unsimplified and in one
+  colour;
+- 'now': the explorer's own view (``app/view.py``): opaque glyph meshes on the highlighted
+  layer, one point cloud of washed dots per other layer, lines in screen pixels, the surfaces
+  simplified and the attainability surface coloured by its limiting variable.
+
+Each is measured twice: ``render ms``, the median time of one synchronous render of the whole
+scene in the page (three.js ``render`` + a 1-pixel read-back, the camera turned a little
+between renders: the drawing cost itself, least disturbed by other load), and ``fps``, the
+animation frames per second while a real mouse drag orbits the camera for a few seconds.
+Prints a table, the ratio now/before per grid, and the grids at or above the smooth threshold
+(default 15 fps) per way.
 """
 from __future__ import annotations
 
 import argparse
+import os
 import sys
 import time
 from pathlib import Path
@@ -67,7 +76,76 @@ def orbit(tab, seconds: float) -> dict:
             "p95_ms": float(np.percentile(dt, 95)), "moves": k, "camera_moved": float(np.linalg.norm(cam1 - cam0))}
 
 
-MODES = ("batched", "merged")
+RENDER_SETUP = """() => { const m = window.__viserMutable; return new Promise((res) => {
+    m.scene.onBeforeRender = (r) => { window.__aeRenderer = r; }; m.requestRender();
+    setTimeout(() => res(!!window.__aeRenderer), 400); }); }"""
+RENDER_TIME = """(n) => { const m = window.__viserMutable, r = window.__aeRenderer, cam = m.camera;
+    const gl = r.getContext(), px = new Uint8Array(4), p0 = cam.position.clone(), q0 = cam.quaternion.clone();
+    const ts = [];
+    for (let i = 0; i < n; i++) {
+        cam.position.copy(p0); cam.quaternion.copy(q0); cam.rotateY(0.004 * i); cam.updateMatrixWorld();
+        const t0 = performance.now(); r.render(m.scene, cam);
+        gl.readPixels(0, 0, 1, 1, gl.RGBA, gl.UNSIGNED_BYTE, px); ts.push(performance.now() - t0); }
+    cam.position.copy(p0); cam.quaternion.copy(q0); cam.updateMatrixWorld(); m.requestRender();
+    ts.sort((a, b) => a - b);
+    return {ms: ts[Math.floor(n / 2)], triangles: r.info.render.triangles, calls: r.info.render.calls}; }"""
+
+
+def render_cost(tab, n: int = 9) -> dict:
+    """Median ms of one synchronous render of the page's scene (see the module docstring)."""
+    if not tab.page.evaluate(RENDER_SETUP):
+        return {"ms": float("nan"), "triangles": 0, "calls": 0}
+    return tab.page.evaluate(RENDER_TIME, n)
+
+
+def draw_before(session, sec, title: str) -> list:
+    """The scene of ``sec`` as the explorer drew it before (see the module docstring): the
+    session's view is emptied and these nodes drawn in its place; returns their handles."""
+    from aeset.app import scene
+    from aeset.app.style import CURVE_STYLE, FRAME_COLOR, marker_mesh, scene_mesh_color
+    from aeset.app.view import ViewOptions
+
+    view, sc = session.view, session.client.scene
+    session.view.show(None, ViewOptions())
+    lay = scene.layout_for(sec)
+    r = lay.marker_radius
+    out = []
+    with session.client.atomic():
+        for k in range(lay.layers):
+            for m in scene.class_markers(sec, lay, k):
+                v, f = marker_mesh(m.glyph)
+                n = len(m.positions)
+                verts = (m.positions[:, None, :] + r * v[None, :, :]).reshape(-1, 3).astype(np.float32)
+                faces = (f[None, :, :] + (np.arange(n, dtype=np.uint32) * len(v))[:, None, None]).reshape(-1, 3)
+                out.append(sc.add_mesh_simple(f"/before/L{k}/{m.key}", verts, faces.astype(np.uint32),
+                                              color=scene_mesh_color(m.color), opacity=0.25 if k else None,
+                                              side="double", flat_shading=True, cast_shadow=False,
+                                              receive_shadow=False))
+        for kind, segs in scene.curve_segments(sec, lay):
+            color, width, _ = CURVE_STYLE[kind]
+            out.append(sc.add_line_segments(f"/before/curves/{kind}", segs, color, thickness=0.1 * width * r))
+        if len(sec.shape) == 3:
+            dx, dy = lay.spacing
+            for s in sec.surfaces:
+                v = np.asarray(s["vertices"], float)
+                ijk = [np.interp(v[:, d], a.values, np.arange(a.values.size)) for d, a in enumerate(sec.axes)]
+                pos = np.stack([ijk[0] * dx, ijk[1] * dy, ijk[2] * lay.layer_gap], axis=1).astype(np.float32)
+                out.append(sc.add_mesh_simple(f"/before/surfaces/{s['kind']}", pos, np.asarray(s["faces"], np.uint32),
+                                              color=CURVE_STYLE[s["kind"]][0], opacity=0.35, side="double",
+                                              cast_shadow=False, receive_shadow=False))
+        labels, segs = scene.axis_ticks(sec, lay)
+        out.append(sc.add_line_segments("/before/frame", segs, FRAME_COLOR, thickness=0.02))
+        for n_, (text, pos, anchor) in enumerate(labels):
+            out.append(sc.add_label(f"/before/label{n_}", text, position=tuple(pos), anchor=anchor,
+                                    font_screen_scale=0.9))
+        out.append(sc.add_label("/before/title", title, position=scene.title_position(lay), anchor="bottom-center",
+                                font_screen_scale=1.05))
+    view.layout = lay  # the camera frames the grid as the view would
+    view.frame(force=True)
+    return out
+
+
+MODES = ("before", "now")
 
 
 def main(argv=None) -> int:
@@ -86,7 +164,7 @@ def main(argv=None) -> int:
     if args.stack:
         n0, _, layers = (int(v) for v in args.stack.lower().split("x"))
         grids.append((n0, layers))
-    w, h = (int(v) for v in args.size.lower().split("x"))
+    w, hgt = (int(v) for v in args.size.lower().split("x"))
     cache = SectionCache(args.cache)
     sections = {}
     for n, layers in grids:
@@ -95,26 +173,37 @@ def main(argv=None) -> int:
         print(f"section {n} x {n}{f' x {layers}' if layers else ''}: "
               f"{'cached' if hit else f'computed in {time.perf_counter() - t0:.1f} s'}", flush=True)
     rows = []
-    with Studio(size=(w, h), cache_dir=args.cache) as studio:
+    with Studio(size=(w, hgt), cache_dir=args.cache) as studio:
         tab = studio.open_tab()
         tab.wait_rendered(60)
         for (n, layers), sec in sections.items():
             name = f"{n} x {n}" + (f" x {layers}" if layers else "")
             for mode in MODES:
-                tab.session.view.marker_mode = mode
-                tab.session.show(sec, f"bench {name} {mode}")
+                handles = []
+                with tab.session.lock:
+                    if mode == "before":
+                        handles = draw_before(tab.session, sec, f"bench {name} {mode}")
+                    else:
+                        tab.session.show(sec, f"bench {name} {mode}")
                 tab.wait_rendered(120)
-                r = orbit(tab, args.seconds)
+                r = render_cost(tab) | orbit(tab, args.seconds)
                 rows.append((name, mode, int(np.sum(sec["stability"] >= 0)), r))
-    print(f"\norbit in headless Chromium (software WebGL), viewport {w}x{h}, {args.seconds:g} s mouse drag each")
-    print(f"{'grid':<16}{'mode':<9}{'markers':>8}{'fps':>8}{'median ms':>11}{'p95 ms':>9}{'camera moved':>14}")
+                with tab.session.lock:
+                    for h in handles:
+                        h.remove()
+    print(f"\norbit in headless Chromium (software WebGL), viewport {w}x{hgt}, {args.seconds:g} s mouse drag each; "
+          f"load average {os.getloadavg()[0]:.1f} on {os.cpu_count()} cores")
+    print(f"{'grid':<16}{'way':<8}{'markers':>8}{'triangles':>10}{'render ms':>10}{'fps':>7}{'frame ms':>9}"
+          f"{'p95 ms':>8}{'camera moved':>13}")
     for name, mode, markers, r in rows:
-        print(f"{name:<16}{mode:<9}{markers:>8d}{r['fps']:>8.1f}{r['median_ms']:>11.1f}{r['p95_ms']:>9.1f}"
-              f"{r['camera_moved']:>14.2f}")
+        print(f"{name:<16}{mode:<8}{markers:>8d}{r['triangles']:>10d}{r['ms']:>10.1f}{r['fps']:>7.1f}"
+              f"{r['median_ms']:>9.1f}{r['p95_ms']:>8.1f}{r['camera_moved']:>13.2f}")
     fps = {(name, mode): r["fps"] for name, mode, _, r in rows}
+    ms = {(name, mode): r["ms"] for name, mode, _, r in rows}
     for name in dict.fromkeys(n for n, _, _, _ in rows):
-        b, m = fps[name, "batched"], fps[name, "merged"]
-        print(f"{name}: merged / batched = {m / b if b > 0 else float('nan'):.2f}")
+        b, m = fps[name, "before"], fps[name, "now"]
+        print(f"{name}: fps now / before = {m / b if b > 0 else float('nan'):.2f}, "
+              f"render ms before / now = {ms[name, 'before'] / ms[name, 'now']:.2f}")
     for mode in MODES:
         ok = [name for (name, md), f in fps.items() if md == mode and f >= args.fps]
         print(f"{mode}: at >= {args.fps:g} fps: {', '.join(ok) if ok else 'none'}")

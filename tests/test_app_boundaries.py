@@ -4,8 +4,10 @@ checkbox toggles them; the legend names them)."""
 import time
 
 import numpy as np
+import pytest
 
 from aeset.app import figures, scene
+from aeset.app.style import limit_group
 from aeset.app.view import SURFACE_OPACITY
 from test_app_server import explorer, settle, tab  # noqa: F401  (fixtures: a real server and tab)
 
@@ -93,8 +95,84 @@ def test_a_stack_shows_translucent_surfaces(tab):  # noqa: F811
         if meshes:
             break
         time.sleep(0.05)
-    assert {m["name"] for m in meshes} == {f"/aeset/surfaces/{x['kind']}" for x in s.section.surfaces}
+    # one mesh per surface kind, the attainability surface one per limiting group
+    want = {f"/aeset/surfaces/{kind}" + (f"/{g}" if g else "")
+            for kind, g, _, _ in scene.surface_meshes(s.section, scene.layout_for(s.section))}
+    assert {m["name"] for m in meshes} == want
+    assert {n.split("/")[3] for n in want} == {x["kind"] for x in s.section.surfaces}
     assert all(abs(m["props"]["opacity"] - SURFACE_OPACITY) < 1e-9 for m in meshes)
     s.panel.h_curves.value = False
     s.set_view()
     assert not any(h.visible for h in s.view.boundaries)
+
+
+@pytest.fixture(scope="module")
+def ab_stack():
+    """A reduced f16-sl alpha x beta x omega_v stack with its level surfaces."""
+    from aeset.engine.compute import AxisSpec, SectionSpec, compute
+    from aeset.engine.units import DEG
+
+    return compute(SectionSpec("f16-sl", "reduced", ("alpha", "beta", "omega_v"),
+                               (AxisSpec("alpha", -10 * DEG, 45 * DEG, 30), AxisSpec("beta", -20 * DEG, 20 * DEG, 30),
+                                AxisSpec("omega_v", -150 * DEG, 150 * DEG, 5))))
+
+
+def test_the_attainability_surface_is_coloured_by_the_limit_that_bounds_it(ab_stack):
+    """Every triangle of a limiting group's mesh lies where that group's limit stopped the trim:
+    at the unattainable end of the grid edge of at least two of its three (unsimplified) corners."""
+    from aeset.app import surfaces
+
+    sec = ab_stack
+    att = next(s for s in sec.surfaces if s["kind"] == "attainability")
+    frac = np.stack([surfaces.fractional_index(a.values, att["vertices"][:, d]) for d, a in enumerate(sec.axes)], 1)
+    vg = np.array(surfaces.vertex_limits(sec, frac), dtype=object)
+    # each vertex lies on an edge of the cells' tetrahedra (monotone in every axis: from its floor
+    # corner to its ceiling corner, the same fraction along each axis that changes) ...
+    lo, hi = np.floor(frac + 1e-9).astype(int), np.ceil(frac - 1e-9).astype(int)
+    t = frac - lo
+    moving = hi > lo
+    assert np.all(np.abs(np.where(moving, t, 0.0) - np.max(np.where(moving, t, 0.0), axis=1, keepdims=True) * moving) < 1e-6)
+    # ... between an attainable and an unattainable grid point, whose limit names the vertex
+    ok = sec.attainable
+    assert all(ok[tuple(a)] != ok[tuple(b)] for a, b in zip(lo, hi) if tuple(a) != tuple(b))
+    names = sec.states + sec.controls
+    for v in range(0, len(frac), 97):
+        a, b = tuple(lo[v]), tuple(hi[v])
+        end = b if not ok[b] else a
+        k = int(sec["limit"][end])
+        assert vg[v] == (limit_group(names[k]) if k >= 0 else surfaces.UNKNOWN)
+    groups = set(vg)
+    assert len(groups - {surfaces.UNKNOWN}) >= 2, groups  # alpha x beta: more than one limit bounds the set
+    lay = scene.layout_for(sec)
+    meshes = [m for m in scene.surface_meshes(sec, lay) if m[0] == "attainability"]
+    assert {g for _, g, _, _ in meshes} <= groups
+    tri = sum(len(f) for _, _, _, f in meshes)
+    assert tri < len(att["faces"])  # simplified
+    # a simplified triangle's centroid sits among unsimplified vertices of its own group
+    scale = np.array([*lay.spacing, lay.layer_gap])
+    for _, g, v, f in meshes:
+        c = v[f].mean(axis=1) / scale  # grid steps
+        mine = frac[vg == g]
+        d = np.min(np.linalg.norm(c[:, None, :] - mine[None, :, :], axis=2), axis=1)
+        assert np.median(d) < 1.5 and d.max() < 4.0, (g, np.median(d), d.max())
+
+
+def test_clustering_keeps_a_surface_where_it_was_with_fewer_triangles():
+    """A sphere of radius 8 grid steps from marching tetrahedra, clustered on a 3-step lattice:
+    every merged vertex stays within one lattice cell's diagonal of the sphere; no degenerate or
+    repeated triangle."""
+    from aeset.app.surfaces import cluster
+    from aeset.engine.contours import isosurface
+
+    n = 24
+    g = np.arange(n, dtype=float)
+    X, Y, Z = np.meshgrid(g, g, g, indexing="ij")
+    v, f = isosurface(np.sqrt((X - 11.5) ** 2 + (Y - 11.5) ** 2 + (Z - 11.5) ** 2) - 8.0, (g, g, g))
+    cells = np.array([3.0, 3.0, 3.0])
+    cv, cf, origin = cluster(v, f, cells)
+    assert len(cf) < len(f) / 4
+    r = np.linalg.norm(cv - 11.5, axis=1)
+    assert np.all(np.abs(r - 8.0) < np.linalg.norm(cells))
+    assert np.all((cf[:, 0] != cf[:, 1]) & (cf[:, 1] != cf[:, 2]) & (cf[:, 0] != cf[:, 2]))
+    assert len(np.unique(np.sort(cf, axis=1), axis=0)) == len(cf)
+    assert np.all(origin < len(f))
