@@ -27,7 +27,7 @@ import time
 from pathlib import Path
 
 from aeset.engine.atlas import AtlasSpec, Sweep
-from aeset.engine.atlas_run import prepare_worker, run_atlas
+from aeset.engine.atlas_run import prepare_worker, run_atlas, start_local_cluster
 from aeset.engine.cache import SectionCache
 from aeset.engine.compute import AxisSpec, SectionSpec, compute
 from aeset.engine.units import DEG
@@ -101,10 +101,10 @@ def _run(atlas, cache, kw):
         c0 = time.process_time()
         r = run_atlas(atlas, cache, serial=True)
         return r, time.process_time() - c0
-    from distributed import Client, LocalCluster
+    from distributed import Client
 
     t0 = time.perf_counter()
-    cluster = LocalCluster(n_workers=kw["workers"], threads_per_worker=1, processes=True, dashboard_address=":0")
+    cluster = start_local_cluster(kw["workers"])  # as `aeset atlas` starts it
     start = time.perf_counter() - t0
     try:
         with Client(cluster) as watch:

@@ -122,6 +122,7 @@ def cmd_atlas(args) -> int:
     if args.json:
         print(json.dumps(describe(path) | {"run": {"tasks": run.tasks, "from_cache": run.from_cache,
                                                     "computed": run.computed, "workers": run.workers,
+                                                    "worker_writes": run.worker_writes,
                                                     "seconds": round(run.seconds, 3)}}))
     elif not args.quiet:
         where = "serially" if args.serial else f"on {run.workers} Dask workers"

@@ -1,9 +1,9 @@
 """Running an atlas: every task (one section, stack or line) serially or on Dask distributed.
 
 Each task's result goes to the section cache under the task's own cache key (aircraft data
-fingerprint, spec, options, engine version) as soon as it arrives, written by this process
-(workers need no shared file system and never write).  A run that is interrupted keeps every
-finished task; running the same atlas again finds them by their keys and computes only the rest.
+fingerprint, spec, options, engine version) as soon as it is done.  A run that is interrupted
+keeps every finished task; running the same atlas again finds them by their keys and computes
+only the rest.
 
 Dask: a ``LocalCluster`` with one single-threaded worker process per core by default, or an
 existing scheduler by address (``tcp://host:8786``) or scheduler file (dask-jobqueue, Kubernetes,
@@ -12,6 +12,12 @@ the spec names (the bundled aircraft come with the package; ``--data`` folders m
 the same path on the workers); every result's data fingerprint is checked against the client's,
 so a worker with different data is an error, never a silently different atlas.  A task whose
 worker dies is run again on another worker by the scheduler.
+
+Who writes a task's file: when every worker sees the client's cache folder (always on a
+LocalCluster; on a cluster with a shared file system), each worker writes its own task's file
+and answers only a few numbers, so the client neither receives a whole section with its
+eigenvectors nor spends its CPU on HDF5 and gzip (on a machine whose cores all run workers,
+that CPU was taken from them).  Otherwise the worker answers the section and the client writes it.
 """
 from __future__ import annotations
 
@@ -46,6 +52,7 @@ class AtlasRun:
     seconds: float = 0.0
     startup_seconds: float = 0.0  # connecting (or starting the LocalCluster) and preparing the workers
     task_seconds: list = field(default_factory=list)  # compute time of each computed task, s
+    worker_writes: bool = False  # the Dask workers wrote their tasks' files (they see the cache folder)
 
 
 def task_path(cache: SectionCache, spec: SectionSpec, line: bool) -> Path:
@@ -58,13 +65,29 @@ def task_path(cache: SectionCache, spec: SectionSpec, line: bool) -> Path:
     return p.with_name(f"{name}-{hashlib.sha256((key + ':line').encode()).hexdigest()[:24]}{p.suffix}")
 
 
-def solve_task(spec_dict: dict, line: bool, extra_dirs: list[str]) -> Section:
-    """One task, as a worker runs it (module level, so that it pickles by reference)."""
+def solve_task(spec_dict: dict, line: bool, extra_dirs: list[str], path: str | None = None,
+               fingerprint: str | None = None):
+    """One task, as a worker runs it (module level, so that it pickles by reference).
+
+    Without ``path`` it answers the section.  With ``path`` (a cache file the client sees too) it
+    writes the section there itself, if its aircraft data has the client's ``fingerprint``, and
+    answers only ``{"fingerprint", "compute_seconds"}``."""
     from .compute import compute
     from .lines import compute_line
 
     spec = SectionSpec.from_dict(spec_dict)
-    return (compute_line if line else compute)(spec, extra_dirs=[Path(d) for d in extra_dirs])
+    sec = (compute_line if line else compute)(spec, extra_dirs=[Path(d) for d in extra_dirs])
+    if path is None:
+        return sec
+    if sec.attrs.get("fingerprint") != fingerprint:
+        raise AtlasError(_other_data(spec.aircraft, sec.attrs.get("fingerprint"), fingerprint))
+    sec.save(path)
+    return {"fingerprint": sec.attrs.get("fingerprint"), "compute_seconds": float(sec.attrs.get("compute_seconds", 0.0))}
+
+
+def _other_data(name, theirs, ours) -> str:
+    return (f"a worker used other data for {name} (fingerprint {theirs}, here {ours}): "
+            "install the same aeset and data")
 
 
 def _finished(path: Path) -> bool:
@@ -100,8 +123,27 @@ def _sigint_ignored():
         signal.signal(signal.SIGINT, old)
 
 
+def start_local_cluster(n: int):
+    """A LocalCluster of ``n`` single-threaded worker processes (which ignore SIGINT: see above).
+
+    Two of Dask's defaults for workers are turned off, as they only cost the tasks time:
+    - the statistical profiler, whose thread samples the running task's stack every 10 ms (a task
+      is one long call into the engine, so its profile tells nothing);
+    - ``MALLOC_TRIM_THRESHOLD_=65536``, which also fixes glibc's mmap threshold, so every numpy
+      temporary over 128 KiB is mapped and unmapped afresh: five times the page faults of a
+      serial run (about 79 000 against 16 000 for the bench's 9 sections)."""
+    import dask
+    from distributed import LocalCluster
+
+    settings = {"distributed.worker.profile.enabled": False,
+                "distributed.nanny.pre-spawn-environ.MALLOC_TRIM_THRESHOLD_": None}
+    with _sigint_ignored(), dask.config.set(settings):
+        return LocalCluster(n_workers=n, threads_per_worker=1, processes=True, dashboard_address=":0",
+                            silence_logs=logging.ERROR)
+
+
 def _connect(workers, scheduler, scheduler_file):
-    from distributed import Client, LocalCluster
+    from distributed import Client
 
     if scheduler or scheduler_file:
         where = scheduler or f"scheduler file {scheduler_file}"
@@ -110,10 +152,7 @@ def _connect(workers, scheduler, scheduler_file):
                           timeout="15s", set_as_default=False), None
         except (OSError, TimeoutError, ValueError) as e:
             raise AtlasError(f"cannot reach the Dask scheduler at {where}: {e}") from None
-    n = workers or available_cores()
-    with _sigint_ignored():
-        cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True, dashboard_address=":0",
-                               silence_logs=logging.ERROR)
+    cluster = start_local_cluster(workers or available_cores())
     return Client(cluster, set_as_default=False), cluster
 
 
@@ -130,12 +169,15 @@ def _stop_local_workers() -> None:
 
 
 def run_atlas(atlas: AtlasSpec, cache: SectionCache, *, serial: bool = False, workers: int | None = None,
-              scheduler: str | None = None, scheduler_file: str | Path | None = None, progress=None) -> AtlasRun:
+              scheduler: str | None = None, scheduler_file: str | Path | None = None, progress=None,
+              worker_writes: bool | None = None) -> AtlasRun:
     """Compute every task of the atlas not yet in the cache.
 
     ``progress(done, total, index)`` is called once for each task found in the cache (index None)
     and after each task computed (its sweep index).  KeyboardInterrupt stops the run; the tasks
-    finished so far stay in the cache.
+    finished so far stay in the cache.  ``worker_writes``: Dask workers write their tasks' files
+    themselves (True), send the sections to be written here (False), or the former when every
+    worker sees the cache folder (None, the default).
     """
     t0 = time.perf_counter()
     extra = [str(d) for d in cache.extra_dirs]
@@ -149,14 +191,20 @@ def run_atlas(atlas: AtlasSpec, cache: SectionCache, *, serial: bool = False, wo
     if progress is not None:
         progress(done, len(tasks), None)
 
-    def keep(i, sec):
+    def keep(i, result):
+        """A finished task: a section to write here, or what a worker that wrote it answered."""
         nonlocal done
-        if sec.attrs.get("fingerprint") != fingerprints[i]:
-            raise AtlasError(f"a worker used other data for {tasks[i][1].aircraft} (fingerprint "
-                             f"{sec.attrs.get('fingerprint')}, here {fingerprints[i]}): install the same aeset and data")
-        sec.save(paths[i])
+        meta = result if isinstance(result, dict) else result.attrs
+        if meta.get("fingerprint") != fingerprints[i]:
+            raise AtlasError(_other_data(tasks[i][1].aircraft, meta.get("fingerprint"), fingerprints[i]))
+        if isinstance(result, dict):
+            if not _finished(paths[i]):
+                raise AtlasError(f"a worker wrote its task to {paths[i]}, which this machine does not see: "
+                                 "give the workers this cache folder on a shared file system")
+        else:
+            result.save(paths[i])
         run.computed += 1
-        run.task_seconds.append(float(sec.attrs.get("compute_seconds", 0.0)))
+        run.task_seconds.append(float(meta.get("compute_seconds", 0.0)))
         done += 1
         if progress is not None:
             progress(done, len(tasks), tasks[i][0])
@@ -170,9 +218,10 @@ def run_atlas(atlas: AtlasSpec, cache: SectionCache, *, serial: bool = False, wo
         run.startup_seconds = time.perf_counter() - t_connect
         try:
             run.workers = len(client.scheduler_info().get("workers", {}))
-            _check_workers(client, tasks, fingerprints, extra)
+            sees_cache = _check_workers(client, tasks, fingerprints, extra, cache.root)
             run.startup_seconds = time.perf_counter() - t_connect
-            _run_on(client, atlas, tasks, todo, paths, extra, keep)
+            writes = run.worker_writes = sees_cache if worker_writes is None else worker_writes
+            _run_on(client, atlas, tasks, todo, paths, fingerprints if writes else None, extra, keep)
         except BaseException:
             if cluster is not None:
                 _stop_local_workers()  # their running tasks are lost anyway: do not wait for them
@@ -188,40 +237,63 @@ def run_atlas(atlas: AtlasSpec, cache: SectionCache, *, serial: bool = False, wo
     return run
 
 
-def prepare_worker(names: list[str], extra_dirs: list[str]) -> dict:
+def prepare_worker(names: list[str], extra_dirs: list[str], probe: str | None = None, token: str = "") -> dict:
     """Run on every worker before the tasks: import the engine and load the atlas's aircraft (so the
-    first task pays for neither), and answer the engine version and data fingerprints."""
-    from . import __version__
+    first task pays for neither), and answer the engine version, the data fingerprints and whether
+    the file ``probe`` holds ``token`` here (the worker sees the client's cache folder)."""
+    from . import __version__, compute, lines  # noqa: F401  (imported here, not in the first task)
     from .aircraft import load_aircraft
 
-    return {"engine": __version__,
+    try:
+        sees = probe is not None and Path(probe).read_text() == token
+    except OSError:
+        sees = False
+    return {"engine": __version__, "sees_cache": sees,
             "fingerprints": {n: load_aircraft(n, extra_dirs=[Path(d) for d in extra_dirs]).fingerprint for n in names}}
 
 
-def _check_workers(client, tasks, fingerprints, extra) -> None:
+def _check_workers(client, tasks, fingerprints, extra, cache_root: Path) -> bool:
+    """Prepare and check every worker; True when all of them see the cache folder ``cache_root``."""
+    import secrets
+
     from . import __version__
+    from .safe_io import atomic_write
 
     names = sorted({spec.aircraft for _, spec in tasks})
     want = {spec.aircraft: fp for (_, spec), fp in zip(tasks, fingerprints)}
+    token = secrets.token_hex(16)
+    probe = cache_root / f".atlas-probe-{token[:8]}"
     try:
-        answers = client.run(prepare_worker, names, extra)
+        atomic_write(probe, token.encode())
+    except OSError:  # a cache this process cannot write: the tasks' saves will say so
+        probe = None
+    try:
+        answers = client.run(prepare_worker, names, extra, probe and str(probe), token)
     except Exception as e:  # a worker without aeset, or without the data: its own error, one line
         raise AtlasError(f"a Dask worker cannot run aeset tasks: {type(e).__name__}: {e}") from None
+    finally:
+        if probe is not None:
+            with contextlib.suppress(OSError):
+                probe.unlink()
     for addr, a in answers.items():
         if a["engine"] != __version__:
             raise AtlasError(f"worker {addr} runs aeset {a['engine']}, here {__version__}")
         for n, fp in a["fingerprints"].items():
             if fp != want[n]:
                 raise AtlasError(f"worker {addr} has other data for {n} (fingerprint {fp}, here {want[n]})")
+    return bool(answers) and all(a.get("sees_cache") for a in answers.values())
 
 
-def _run_on(client, atlas, tasks, todo, paths, extra, keep):
+def _run_on(client, atlas, tasks, todo, paths, fingerprints, extra, keep):
+    """Submit the tasks and keep each as it finishes; with ``fingerprints`` the workers write the
+    files (at ``paths``) themselves."""
     from distributed import as_completed
 
     futures = {}
     for i in todo:
-        fut = client.submit(solve_task, tasks[i][1].to_dict(), atlas.line, extra, key=f"aeset-{paths[i].stem}",
-                            pure=False)
+        where = (str(paths[i]), fingerprints[i]) if fingerprints is not None else ()
+        fut = client.submit(solve_task, tasks[i][1].to_dict(), atlas.line, extra, *where,
+                            key=f"aeset-{paths[i].stem}", pure=False)
         futures[fut] = i
     try:
         for fut in as_completed(list(futures), loop=client.loop):

@@ -107,8 +107,36 @@ def test_scheduler_local_cluster_and_serial_give_identical_atlases(cluster, tmp_
         run = json.loads(_cli("atlas", *ATLAS_ARGS, *extra, "-o", files[mode], "--json", env=env).stdout)["run"]
         assert (run["tasks"], run["computed"], run["from_cache"]) == (6, 6, 0)
         assert run["workers"] == (0 if mode == "serial" else 2)
+        # workers on this machine see the cache folder, so they write their tasks' files themselves
+        assert run["worker_writes"] == (mode != "serial")
     assert_atlases_equal(files["scheduler"], files["serial"])
     assert_atlases_equal(files["local"], files["serial"])
+
+
+def test_sections_sent_back_to_the_client_give_the_same_atlas(cluster, tmp_path):
+    """Workers that do not see the cache folder send whole sections, written by the client."""
+    address, _ = cluster
+    base = SectionSpec("f16-sl", "reduced", ("alpha", "beta", "omega_v"),
+                       (AxisSpec("alpha", -10 * DEG, 40 * DEG, 12), AxisSpec("beta", -20 * DEG, 20 * DEG, 10)),
+                       fixed=(("omega_v", 30 * DEG),))
+    atlas = AtlasSpec(base, (Sweep("mach", (0.3, 0.5)), Sweep("altitude", (0.0, 6000.0))))
+    sent = SectionCache(tmp_path / "sent")
+    run = run_atlas(atlas, sent, scheduler=address, worker_writes=False)
+    assert (run.computed, run.workers, run.worker_writes) == (4, 2, False)
+    serial = SectionCache(tmp_path / "serial")
+    run_atlas(atlas, serial, serial=True)
+    assert_atlases_equal(assemble(atlas, sent, tmp_path / "a.h5"), assemble(atlas, serial, tmp_path / "s.h5"))
+
+
+def test_a_worker_tells_whether_it_sees_the_cache_folder(tmp_path):
+    from aeset.engine.atlas_run import prepare_worker
+
+    probe = tmp_path / ".atlas-probe"
+    probe.write_text("token-1")
+    assert prepare_worker(["f16-sl"], [], str(probe), "token-1")["sees_cache"] is True
+    assert prepare_worker(["f16-sl"], [], str(probe), "token-2")["sees_cache"] is False  # another machine's file
+    assert prepare_worker(["f16-sl"], [], str(tmp_path / "absent"), "token-1")["sees_cache"] is False
+    assert prepare_worker(["f16-sl"], [])["sees_cache"] is False
 
 
 def _kill_when_busy(address, name, procs, proc, seen: dict):
@@ -153,7 +181,7 @@ def test_worker_killed_mid_atlas_completes_identical(cluster, tmp_path):
     with Client(address, timeout="30s") as c:
         assert "victim" not in {w.get("name") for w in c.scheduler_info()["workers"].values()}
     # the victim's tasks were rerun elsewhere: every task is there, and equal to a serial run
-    assert (run.tasks, run.computed) == (9, 9)
+    assert (run.tasks, run.computed, run.worker_writes) == (9, 9, True)
     assert all(task_path(cache, spec, False).is_file() for _, spec in atlas.tasks())
     serial = SectionCache(tmp_path / "serial")
     run_atlas(atlas, serial, serial=True)
