@@ -542,3 +542,60 @@ def test_simulate_from_a_clicked_point_in_the_browser(tab):
     np.testing.assert_allclose(y, sim.state("alpha") / DEG, rtol=1e-9, atol=1e-12)
     wait_until(lambda: tab.session.flight.played > 5, 20, "the glyph to fly")
     assert marker_pixels(scene_png(tab)) > 0.5 * before  # the section is still drawn
+
+
+def test_atlas_sliders_show_the_atlas_sections_and_keep_the_clicked_point(tab):
+    """Issue 14.4 in the browser: open the bundled atlas in the panel's dropdown, click a grid
+    point, move the Mach slider with the keyboard and the altitude slider with the mouse.  After
+    each step the session shows the atlas file's own section at the slider's index (no job runs:
+    it is precomputed), the page's slider and caption say which one, the same grid point stays
+    selected, and the panel's table and the spectrum the browser drew are the stored eigenvalues
+    of that point in the new section."""
+    from aeset.app.serve import ATLASES_DIR
+    from aeset.engine.atlas import Atlas
+
+    at = Atlas(ATLASES_DIR / "f16-envelope.h5")
+    s = tab.session
+    choose(tab, "Atlas", "f16-envelope")
+    wait_until(lambda: s.atlas is not None and all(s.atlas.loaded(i) for i in np.ndindex(at.shape))
+               and not s.busy(), 60, "the atlas read into memory")
+    thumbs = tab.page.get_by_role("slider")
+    assert [thumbs.nth(k).get_attribute("aria-valuemax") for k in range(thumbs.count())] == ["4", "2"]
+    steps = [(0, 0), (2, 0), (2, 2)]  # Mach 0.2 -> 0.4 (two arrow keys), altitude 0 -> 10 km (a click)
+    stored = {k: at.section(k) for k in steps}
+    common = np.logical_and.reduce([stored[k].attainable for k in steps])
+    att = np.argwhere(common)
+    idx = tuple(int(v) for v in att[len(att) // 2])  # attainable in all three sections
+    tab.wait_rendered(30)
+    tab.click_grid(idx)
+
+    def check(k):
+        wait_until(lambda: s.atlas_index == k and not s.busy(), 20, f"the step to {k}")
+        with s.lock:  # a step runs under the tab's lock: once it is free, the step is fully sent
+            pass
+        tab.wait_text(s.message)
+        want = stored[k]
+        for key in ("status", "stability", "x", "u", "eigenvalues"):
+            assert np.array_equal(s.section[key], want[key], equal_nan=True), (k, key)
+        assert s.selected == idx, (k, s.selected)
+        mach, alt = at.sweep_values["mach"][k[0]], at.sweep_values["altitude"][k[1]]
+        assert s.section.attrs["condition"]["mach"] == mach and s.section.attrs["condition"]["altitude"] == alt
+        assert [thumbs.nth(d).get_attribute("aria-valuenow") for d in (0, 1)] == [str(k[0]), str(k[1])]
+        assert f"mach = {mach:.4g}" in tab.page.inner_text("body")
+        ev = want["eigenvalues"][idx]
+        wait_until(lambda: len(panel_modes(tab)) == len(ev) and all(
+            min(abs(m - lam) for m in panel_modes(tab)) <= 1e-3 * max(1.0, abs(lam)) for lam in ev),
+            20, f"the panel's eigenvalues of the point at {k}")
+        wait_until(lambda: any(np.array_equal(np.asarray(xy[0], float), ev.real) for t, xy in plotly_traces(tab).items()
+                               if t.startswith("Eigenvalues at the point<br>")), 20, f"the spectrum at {k}")
+        assert len([t for t in plotly_traces(tab) if t.startswith("Eigenvalues at the point<br>")]) == 1
+
+    check(steps[0])
+    thumbs.nth(0).focus()
+    tab.page.keyboard.press("ArrowRight")
+    time.sleep(EDIT_PAUSE)  # viser keeps only the latest of the edits within its 50 ms throttle
+    tab.page.keyboard.press("ArrowRight")
+    check(steps[1])
+    track = thumbs.nth(1).locator("xpath=..").bounding_box()  # the altitude slider's track: click its right end
+    tab.page.mouse.click(track["x"] + track["width"] - 1, track["y"] + track["height"] / 2)
+    check(steps[2])
