@@ -73,10 +73,13 @@ def trim_from_args(args):
     from .atmosphere import FlightCondition
     from .trim import trim
 
+    from .jsbsim.config import configure, split
+
     ac = _aircraft(args)
     if not args.system:
         raise CliError("--system is required (full or reduced)")
-    values = parse_set(args.set)
+    values, config = split(parse_set(args.set))
+    ac = configure(ac, config)
     alt = altitude(args)
     if args.system == "full":
         if "V" in values:

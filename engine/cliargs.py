@@ -22,9 +22,9 @@ from .units import DEG, FT, KNOT
 # unit suffixes accepted on --set and --axis names: factor to SI
 SUFFIXES = {"deg": DEG, "rad": 1.0, "dps": DEG, "rps": 1.0, "fps": FT, "mps": 1.0, "ft": FT, "m": 1.0,
             "kt": KNOT, "km": 1000.0}
-ANGLES = {"alpha", "beta", "gamma", "phi"}
+ANGLES = {"alpha", "beta", "gamma", "phi", "flaps"}   # flaps: a JSBSim configuration parameter
 RATES = {"turn_rate", "omega_v"}
-NAMES = ANGLES | RATES | {"V", "radius", "n_z", "n_y", "altitude", "mach"}
+NAMES = ANGLES | RATES | {"V", "radius", "n_z", "n_y", "altitude", "mach", "flaps_norm", "speedbrake", "spoilers", "gear"}
 DEFAULT_ALTITUDE_M = 5000.0
 DEFAULT_MACH = 0.4
 
@@ -111,7 +111,8 @@ def add_condition_args(p: argparse.ArgumentParser) -> None:
     p.add_argument("--choice", action="append", default=[], metavar="NAME=OPTION",
                    help="a modelling choice of the aircraft (its choices.json; `aeset aircraft` lists them)")
     p.add_argument("--set", action="append", default=[], metavar="NAME=VALUE",
-                   help="maneuver parameter (degrees, deg/s, m/s, m unless suffixed: V_fps, radius_ft, turn_rate_rps)")
+                   help="maneuver parameter (degrees, deg/s, m/s, m unless suffixed: V_fps, radius_ft, turn_rate_rps), "
+                        "or a JSBSim aircraft's configuration: flaps (deg), flaps_norm, speedbrake, spoilers, gear (0..1)")
 
 
 def add_section_args(p: argparse.ArgumentParser, *, axis_help: str | None = None) -> None:

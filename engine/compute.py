@@ -36,6 +36,7 @@ from .atmosphere import ATMOSPHERES, FlightCondition
 from .constraints import validate_names
 from .equations import SYSTEMS, UNITS
 from .errors import SpecError
+from .jsbsim.config import NAMES as CONFIG_NAMES
 from .flood import Cancelled, Progress, State, coarse_points, fill, fields, flood  # noqa: F401 (Cancelled: public here)
 from .section import Axis, Section
 from .stability import classify
@@ -156,6 +157,11 @@ def resolve_aircraft(spec: SectionSpec, extra_dirs=()) -> Aircraft:
         ac = ac.with_rotor_momentum(spec.h_x)
     if spec.mass is not None:
         ac = ac.with_mass(spec.mass)
+    config = {k: v for k, v in spec.fixed if k in CONFIG_NAMES}
+    if config:   # flaps, speedbrake, spoilers, gear of a JSBSim aircraft (engine/jsbsim/config.py)
+        from .jsbsim.config import configure
+
+        ac = configure(ac, config)
     return ac
 
 
@@ -189,7 +195,7 @@ def validate_spec(spec: SectionSpec, aircraft: Aircraft) -> None:
     check_grid_size(spec.system, npts, MAX_POINTS)
     fixed = spec.fixed_dict
     for k, v in fixed.items():
-        if k not in names:
+        if k not in names and k not in CONFIG_NAMES:
             raise SpecError(f"fixed parameter {k!r} is not in the constraint set ({', '.join(names)})")
         if k in seen:
             raise SpecError(f"{k!r} is both an axis and fixed")

@@ -52,6 +52,7 @@ UNITS = {
     "theta": "rad", "phi": "rad", "elevator": "rad", "aileron": "rad", "rudder": "rad",
     "throttle": "1", "gamma": "rad", "turn_rate": "rad/s", "radius": "m", "omega_v": "rad/s",
     "n_z": "1", "n_y": "1", "altitude": "m", "mach": "1",
+    "flaps": "rad", "flaps_norm": "1", "speedbrake": "1", "spoilers": "1", "gear": "1",   # JSBSim configuration
 }
 
 

@@ -17,6 +17,8 @@ from aeset.engine.aircraft import load_aircraft
 from aeset.engine.atmosphere import FlightCondition
 from aeset.engine.compute import AxisSpec, SectionSpec, compute
 from aeset.engine.jsbsim.aircraft import load_jsbsim, shipped_models
+from aeset.engine.jsbsim.config import describe
+from aeset.engine.jsbsim.crosscheck import compare_turn_trim, equilibrium_check
 from aeset.engine.jsbsim.oracle import compare_level_trim, force_check, new_fdm
 from aeset.engine.jsbsim.prop_check import prop_force_check
 from aeset.engine.jsbsim.xml import JSBSimError
@@ -64,6 +66,7 @@ def trim_summary(rows) -> str:
     return s
 
 
+<<<<<<< HEAD
 def is_prop(ac) -> bool:
     return any(e.engine.kind in ("piston", "turboprop") for e in ac.model.m.engines)
 
@@ -96,12 +99,53 @@ def prop_row(ac):
         if jfail:
             ts += f" (JSBSim failed at {jfail})"
     return err, ts, rows
+=======
+TURNS = [(h, kt, phi) for h in ALTS for kt in (400.0, 500.0) for phi in (15.0, 30.0, 45.0)]
+KNOT = 0.514444
+
+
+def turn_rows(ac):
+    return [(h, kt, phi, compare_turn_trim(ac, h, kt * KNOT, phi * DEG)) for h, kt, phi in TURNS]
+
+
+def turn_summary(rows) -> str:
+    done = [c for *_, c in rows if "d_alpha" in c and c["status"] == "attainable"]
+    jfail = sum(c["jsbsim"] is None for *_, c in rows)
+    if not done:
+        return f"JSBSim's turn trim failed at {jfail} of {len(rows)}" if jfail else "-"
+    worst = {k: max(abs(c[k]) for c in done) / DEG for k in ("d_alpha", "d_beta", "d_elevator", "d_aileron", "d_rudder")}
+    dT = max(abs(c["d_thrust"]) for c in done) * 100
+    return (f"{len(done)}/{len(rows)}: alpha {worst['d_alpha']:.1e}, beta {worst['d_beta']:.1e}, surfaces "
+            f"{max(worst['d_elevator'], worst['d_aileron'], worst['d_rudder']):.1e} deg, thrust {dT:.1e} %"
+            + (f" (JSBSim failed at {jfail})" if jfail else ""))
+
+
+def held_summary(ac) -> str:
+    """JSBSim's accelerations at aeset's trims of a rocket (climbs) or glider (descents)."""
+    rocket = any(e.engine.kind == "rocket" for e in ac.model.m.engines)
+    if rocket:
+        cases = [(10000.0, FlightCondition.from_mach(10000.0, m, "jsbsim").V, g) for m in (1.2, 1.5, 1.8) for g in (30.0, 45.0, 60.0)]
+        what = "rocket climbs M 1.2-1.8, gamma 30-60 deg, 10 km"
+    else:
+        cases = [(300.0, V, g) for V in (25.0, 30.0, 35.0) for g in (-3.0, -4.0)]
+        what = "descents 25-35 m/s, gamma -3, -4 deg, 300 m"
+    held = []
+    for h, V, g in cases:
+        c = equilibrium_check(ac, h, {"V": V, "gamma": g * DEG, "turn_rate": 0.0, "beta": 0.0})
+        if c["status"] == "attainable":
+            held.append((c["linear_g"], c["angular"]))
+    if not held:
+        return f"JSBSim's trim cannot trim it; no attainable point among {what}"
+    return (f"JSBSim's trim cannot trim it; JSBSim's accelerations at aeset's {len(held)} attainable {what}: "
+            f"max {max(h[0] for h in held):.1e} g, {max(h[1] for h in held):.1e} rad/s^2")
+>>>>>>> cba8f0f (JSBSim configuration parameters: flaps (deg), flaps_norm, speedbrake, spoilers, gear set JSBSim's lever commands and run through the model's FCS at steady state; --set in trim/compute/atlas (--over), in the spec's fixed values (cache key, section file, presets); positions checked against JSBSim's settled FCS, forces at 500 states; turn trims vs JSBSim's do_trim(5) (crosscheck.py); JSBSimBuildup.thrust for the flight figures (aeset trim on a JSBSim aircraft crashed); linked -pos-rad/-deg followed in the support check)
 
 
 def matrix() -> tuple[list[str], dict]:
     lines = ["| model | JSBSim loads | aeset supports | force/moment error vs JSBSim (max / qS, qSb, qSc) | "
-             "level trim vs do_trim(0) (points compared: max difference) | missing |",
-             "|---|---|---|---|---|---|"]
+             "level trim vs do_trim(0) (points compared: max difference) | turn trim vs do_trim(5) | "
+             "configuration (--set) | missing |",
+             "|---|---|---|---|---|---|---|---|"]
     detail = {}
     for name, path in shipped_models().items():
         loads = jsbsim_loads(path)
@@ -109,7 +153,7 @@ def matrix() -> tuple[list[str], dict]:
             ac = load_jsbsim(f"jsbsim:{name}")
         except JSBSimError as e:
             reason = str(e).split(".xml: ", 1)[-1]
-            lines.append(f"| {name} | {loads} | no | - | - | {reason.replace('|', '/')} |")
+            lines.append(f"| {name} | {loads} | no | - | - | - | - | {reason.replace('|', '/')} |")
             continue
         t = time.perf_counter()
         if is_prop(ac):
@@ -121,15 +165,22 @@ def matrix() -> tuple[list[str], dict]:
             continue
         w = force_check(ac)
         err = max(w[k] for k in ("aero_force", "aero_moment", "thrust_force", "thrust_moment"))
-        if ac.model.m.engines:
+        m = ac.model.m
+        rocket = any(e.engine.kind == "rocket" for e in m.engines)
+        tt = "-"
+        if m.engines and not rocket:
             rows = trim_rows(ac)
             detail[name] = rows
             ts = trim_summary(rows)
+            turns = turn_rows(ac)
+            detail[name + ":turns"] = turns
+            tt = turn_summary(turns)
+        elif rocket or m.bindings.brake:
+            ts = ("rocket: " if rocket else "glider, airbrake as throttle: ") + held_summary(ac)
         else:
-            ts = ("glider: steady descents, airbrake as throttle" if ac.model.m.bindings.brake
-                  else "glider without airbrake: reduced system only")
-        note = "none found" if not ac.model.m.bindings.side else "controls/limits from data/jsbsim/" + name + ".json"
-        lines.append(f"| {name} | {loads} | yes | {err:.1e} ({w['n']} states) | {ts} | {note} |")
+            ts = "unpowered without airbrake: reduced system only" + (" (its rocket is starved)" if m.starved else "")
+        note = "none found" if not m.bindings.side else "controls/limits from data/jsbsim/" + name + ".json"
+        lines.append(f"| {name} | {loads} | yes | {err:.1e} ({w['n']} states) | {ts} | {tt} | {describe(m) or '-'} | {note} |")
         print(f"{name}: {time.perf_counter() - t:.1f} s", file=sys.stderr, flush=True)
     return lines, detail
 
@@ -220,9 +271,24 @@ mass, JSBSim's standard atmosphere); the reference checks are `tests/test_jsbsim
 
 ## Choices (the same for every model)
 - Equilibrium: alphadot = betadot = 0; `aero/cl-squared` is the square of the same state's lift
-  coefficient (the fixed point of JSBSim's one-pass lag); gear up; flaps, speedbrake and spoilers
-  retracted; ground effect off (h/b from the altitude, beyond every table's end); thrust
-  reversers stowed.
+  coefficient (the fixed point of JSBSim's one-pass lag); ground effect off (h/b from the altitude,
+  beyond every table's end); thrust reversers stowed.
+- Configuration (`engine/jsbsim/config.py`): gear up, flaps, speedbrake and spoilers retracted
+  unless set.  `--set flaps_deg=20` (an angle, for models whose FCS gives the flap in degrees),
+  `flaps_norm`, `speedbrake`, `spoilers`, `gear` (0..1) set JSBSim's lever commands
+  (fcs/flap-cmd-norm, fcs/speedbrake-cmd-norm, fcs/spoiler-cmd-norm, gear/gear-cmd-norm) and the
+  model's FCS carries them to the surfaces at steady state; they ride with a section's fixed
+  values (cache key, the file's stored spec, presets, `aeset atlas --over flaps=0:30:4`).  The
+  column "configuration" lists each model's; tests/test_jsbsim_config.py checks the positions
+  against JSBSim's settled FCS and the forces against JSBSim's at 500 states.
+- Rockets (`engine/jsbsim/rocket.py`): liquid engines at steady state, thrust = Isp x propellant
+  flow x throttle less the ambient pressure on the nozzle exit, along the nozzle; the throttle
+  range is where the engine burns (minthrottle..maxthrottle); the mass is the file's propellant
+  load (it drains in flight: a rocket's equilibria are momentary).  A rocket starved in the file's
+  load (the X-15: oxidizer tanks empty) makes the aircraft unpowered; solid motors are refused.
+  JSBSim's own trim cannot trim a rocket (its propellant flow is frozen while trimming) nor a
+  glider (no throttle for udot): for them JSBSim's own accelerations at aeset's trims are given
+  (`engine/jsbsim/crosscheck.py`).
 - Axes: DRAG/SIDE/LIFT to body with JSBSim's Tw2b, moments moved from the aero reference point to
   the cg (r x F); thrust along each thruster's direction at its location.
 - Atmosphere `jsbsim` (1976 US Standard Atmosphere at geometric altitude, as JSBSim): with it qbar,
@@ -303,6 +369,7 @@ def main():
                 body.append(f"| {h:.0f} | {mach:.3f} | {c['status']} | {c['d_alpha'] / DEG:+.1e} | {c['d_elevator'] / DEG:+.1e} | "
                             f"{c['d_thrust'] * 100:+.1e} | {j['alpha'] / DEG:.3f} | {j['seconds'] * 1e3:.1f} |")
         body.append("")
+<<<<<<< HEAD
     if "c172p" in detail:
         body += ["## Level trims of the c172p at 5,000 ft (aeset minus JSBSim)", "",
                  "| speed (kt) | aeset status | alpha (deg) | elevator (deg) | throttle | JSBSim alpha (deg) | JSBSim throttle | "
@@ -314,6 +381,23 @@ def main():
                 body.append(f"| {kt:.0f} | {c['status']} | {c['d_alpha'] / DEG:+.1e} | {c['d_elevator'] / DEG:+.1e} | "
                             f"{r.controls['throttle'] - j['throttle_cmd']:+.1e} | {j['alpha'] / DEG:.3f} | "
                             f"{j['throttle_cmd']:.4f} | {rpm:.0f} |")
+=======
+    if "f16:turns" in detail:
+        body += ["## Turn trims of the f16 (aeset minus JSBSim's do_trim(5))", "",
+                 "JSBSim holds the bank and flies the level turn at psidot = g tan(phi) / u; aeset trims the full "
+                 "system at the same V, gamma = 0, turn rate and bank, beta and every control free.", "",
+                 "| altitude (m) | V (kt) | bank (deg) | aeset status | alpha (deg) | beta (deg) | elevator (deg) | "
+                 "aileron (deg) | rudder (deg) | thrust (%) | JSBSim alpha (deg) | JSBSim trim (ms) |",
+                 "|---|---|---|---|---|---|---|---|---|---|---|---|"]
+        for h, kt, phi, c in detail["f16:turns"]:
+            if c["jsbsim"] is None:
+                body.append(f"| {h:.0f} | {kt:.0f} | {phi:.0f} | JSBSim's trim failed | | | | | | | | |")
+            elif "d_alpha" in c:
+                j = c["jsbsim"]
+                body.append(f"| {h:.0f} | {kt:.0f} | {phi:.0f} | {c['status']} | " + " | ".join(
+                    f"{c[k] / DEG:+.1e}" for k in ("d_alpha", "d_beta", "d_elevator", "d_aileron", "d_rudder"))
+                    + f" | {c['d_thrust'] * 100:+.1e} | {j['alpha'] / DEG:.3f} | {j['seconds'] * 1e3:.1f} |")
+>>>>>>> cba8f0f (JSBSim configuration parameters: flaps (deg), flaps_norm, speedbrake, spoilers, gear set JSBSim's lever commands and run through the model's FCS at steady state; --set in trim/compute/atlas (--over), in the spec's fixed values (cache key, section file, presets); positions checked against JSBSim's settled FCS, forces at 500 states; turn trims vs JSBSim's do_trim(5) (crosscheck.py); JSBSimBuildup.thrust for the flight figures (aeset trim on a JSBSim aircraft crashed); linked -pos-rad/-deg followed in the support check)
         body.append("")
     body += f16_comparison()
     DOC.write_text("\n".join(body) + "\n")

@@ -73,8 +73,9 @@ def resolve(spec: str) -> tuple[str, Path]:
 class JSBSimBuildup:
     """The model as the equations of motion call it: ``loads`` returns body forces and moments."""
 
-    def __init__(self, model: JSBSimModel):
+    def __init__(self, model: JSBSimModel, config: dict | None = None):
         self.m = model
+        self.config = dict(config or {})   # {JSBSim command property: value} (config.commands)
 
     def env_for(self, alpha, beta, p, q, r, V, controls: dict, condition, dx_cg: float, config=None):
         m = self.m
@@ -82,7 +83,7 @@ class JSBSimBuildup:
         air = condition.air
         st = state_inputs(m, alpha, beta, p, q, r, V, condition.altitude,
                           rho=air.rho, a=air.a, T=air.temperature)
-        cuts = m.bindings.cuts(controls, config or {})
+        cuts = m.bindings.cuts(controls, self.config if config is None else config)
         env = m.env(n, st, cuts)
         shift = np.array([dx_cg * m.cbar * 12.0, 0.0, 0.0])
         env.values["__cg_in"] = m.mass.cg_in + shift   # where the propellers' local flow is taken
@@ -94,7 +95,7 @@ class JSBSimBuildup:
         ``throttle`` None: no thrust (the reduced system)."""
         u = {"elevator": elevator, "aileron": aileron, "rudder": rudder,
              "throttle": 0.0 if throttle is None else throttle}
-        env, shift = self.env_for(alpha, beta, p, q, r, V, u, condition, dx_cg)
+        env, shift = self.env_for(alpha, beta, p, q, r, V, u, condition, dx_cg, self.config)
         F, M = self.m.aero_body(env, shift)
         if throttle is not None:
             Ft, Mt = self.m.thrust_body(env, throttle, shift)
@@ -106,8 +107,20 @@ class JSBSimBuildup:
     def coefficients(self, *a, **k):
         raise NotImplementedError("a JSBSim aircraft gives forces through loads(), not coefficients")
 
-    def thrust(self, *a, **k):
-        raise NotImplementedError("a JSBSim aircraft gives thrust through loads()")
+    def thrust(self, altitude, mach, throttle):
+        """Total steady thrust (N) of the engines at altitude (m), Mach and throttle (arrays),
+        in JSBSim's atmosphere (its thrust tables read Mach and density altitude)."""
+        from . import atmosphere as jatm
+
+        m = self.m
+        mach = np.atleast_1d(np.asarray(mach, dtype=float))
+        z = np.zeros(mach.size)
+        V = mach * jatm.air_english(altitude / FT)["a"] * FT
+        st = state_inputs(m, z, z, z, z, z, V, altitude)
+        u = {"elevator": z, "aileron": z, "rudder": z, "throttle": np.broadcast_to(throttle, mach.shape)}
+        env = m.env(mach.size, st, m.bindings.cuts(u, self.config))
+        F, _ = m.thrust_body(env, u["throttle"])
+        return np.linalg.norm(F, axis=0) * LBF
 
 
 def table_ranges(model: JSBSimModel) -> dict[str, tuple[float, float]]:
@@ -258,8 +271,12 @@ def load_jsbsim(spec: str, interpolation: str = "linear"):
 
 
 def _caveat(m: JSBSimModel) -> str:
-    base = ("JSBSim model: gear up, flaps and speedbrake retracted, ground effect off, FCS at steady "
-            "state with the surfaces as controls; forces checked against JSBSim 1.3.3")
+    from .config import describe
+
+    cfg = describe(m)
+    base = ("JSBSim model: gear up, flaps and speedbrake retracted unless set"
+            + (f" (configuration: {cfg})" if cfg else "") + ", ground effect off, FCS at steady state with "
+            "the surfaces as controls; forces checked against JSBSim 1.3.3")
     if any(e.engine.kind == "rocket" for e in m.engines):
         base += ("; rocket: steady thrust along the nozzle above its minimum throttle, mass of the file's "
                  "propellant load held fixed")

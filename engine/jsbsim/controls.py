@@ -9,8 +9,9 @@ Defaults: elevator -> fcs/elevator-pos-rad, aileron -> the roll surface the aero
 (fcs/aileron-pos-rad if it does, else fcs/left-aileron-pos-rad), rudder -> fcs/rudder-pos-rad,
 throttle -> fcs/throttle-cmd-norm of every engine (0..1; the throttle position itself where an
 autothrottle drives it); an unpowered aircraft's throttle is its airbrake (speedbrake or spoiler
-position, 0..1), its glide-path lever in steady descents.  Flaps, speedbrake and spoilers are
-configuration cuts (retracted unless set).  Limits: the bounds of the component that writes the
+position, 0..1), its glide-path lever in steady descents.  Flaps, speedbrake, spoilers and gear
+are configuration commands carried through the FCS (engine/jsbsim/config.py; 0 unless set).
+Limits: the bounds of the component that writes the
 property (clipto, aerosurface_scale range, kinematic detents), else the sidecar
 ``data/jsbsim/<model>.json`` (``{"limits": {"elevator_deg": [lo, hi], ...}}``), else refused.
 """
@@ -26,7 +27,6 @@ from .xml import JSBSimError
 
 SIDECAR_DIR = Path(__file__).resolve().parent.parent.parent / "data" / "jsbsim"
 CONTROLS = ("elevator", "aileron", "rudder", "throttle")
-CONFIG = {"flaps": "flap", "speedbrake": "speedbrake", "spoilers": "spoiler"}
 
 
 def sidecar(model_name: str) -> dict:
@@ -64,9 +64,6 @@ class Bindings:
         self.names: set = set()
         for prop in bind.values():
             self.names |= self._closure(prop)
-        for s in CONFIG.values():
-            for form in ("rad", "deg", "norm"):
-                self.names |= self._closure(f"fcs/{s}-pos-{form}")
         self.names |= set(self.throttles)
         if self.brake:
             self.names |= self._closure(self.brake)
@@ -97,15 +94,11 @@ class Bindings:
         return out
 
     def cuts(self, u: dict, config: dict) -> dict:
-        """Cut values: ``u`` control arrays (radians, throttle 0..1), ``config`` {flaps: rad, ...}."""
-        out = {}
+        """Cut values: ``u`` control arrays (radians, throttle 0..1), ``config`` {JSBSim command
+        property: value} (config.commands: the flap, speedbrake, spoiler and gear levers)."""
+        out = dict(config)
         for name, prop in self.bind.items():
             self._set(out, prop, np.asarray(u[name], dtype=float))
-        for key, s in CONFIG.items():
-            v = float(config.get(key, 0.0))
-            out[f"fcs/{s}-pos-rad"] = v
-            out[f"fcs/{s}-pos-deg"] = math.degrees(v)
-            out[f"fcs/{s}-pos-norm"] = v / self.config_max(s) if v else 0.0
         for t in self.throttles:
             out[t] = np.asarray(u.get("throttle", 0.0), dtype=float)
         if self.brake:
@@ -129,11 +122,6 @@ class Bindings:
                 value = -value
             put(src, value)
             c = self.model.writers.get(src)
-
-    def config_max(self, s: str) -> float:
-        c = self.model.writers.get(f"fcs/{s}-pos-deg")
-        b = c.bounds() if c is not None else None
-        return math.radians(b[1]) if b and b[1] > 0 else math.radians(1.0)
 
     def _bounds(self, prop: str):
         """The fixed range of the component writing ``prop``; through unit maps at steady state

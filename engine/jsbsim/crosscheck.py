@@ -1,5 +1,11 @@
-"""aeset's trims checked by JSBSim's own dynamics (tests, docs script): JSBSim's accelerations at
-an aeset equilibrium, for aircraft JSBSim's trim cannot handle (rockets, gliders).
+"""aeset's trims checked by JSBSim (tests, docs script): JSBSim's turn trim (do_trim(5)) beside
+aeset's, and JSBSim's accelerations at an aeset equilibrium, for aircraft JSBSim's trim cannot
+handle (rockets, gliders).
+
+JSBSim's turn (FGTrim.cpp, setupTurn/updateRates, mode tTurn): the bank phi is held, the body
+rates are those of a level turn at psidot = g tan(phi) / u_body, beta is trimmed for vdot and
+the throttle for udot; aeset's equivalent is the full system with (V, gamma = 0, turn rate =
+the psidot JSBSim used, phi), every other state and control free.
 
 JSBSim's trim moves the throttle for udot, so it fails on a glider (no throttle) and on a
 rocket (its propellant flow is frozen while trimming: FGPropulsion::ConsumeFuel returns in trim
@@ -120,4 +126,76 @@ def equilibrium_check(ac, h_m: float, constraints: dict) -> dict:
     out["acc"] = acc
     out["linear_g"] = float(np.abs(acc[:3]).max() / (fc.air.g / FT))
     out["angular"] = float(np.abs(acc[3:]).max())
+    return out
+
+
+def turn_trim(path, h_ft: float, vt_fps: float, phi: float):
+    """JSBSim's own turn trim (do_trim(5), FGTrim tTurn: bank phi held, psidot = g tan(phi) / u,
+    beta trimmed by vdot, throttle by udot) at the equator heading north, level, gear up.
+    Returns the trimmed values, or None when JSBSim's trim fails."""
+    import time
+
+    from .oracle import _TRIM_FDMS
+
+    if str(path) not in _TRIM_FDMS:   # the FCS-on JSBSim of oracle.level_trim, one per model
+        _TRIM_FDMS[str(path)] = new_fdm(path)
+    fdm = _TRIM_FDMS[str(path)]
+    fdm["ic/h-sl-ft"] = h_ft
+    fdm["ic/vt-fps"] = vt_fps
+    fdm["ic/gamma-deg"] = 0.0
+    fdm["ic/psi-true-deg"] = 0.0
+    fdm["ic/lat-geod-deg"] = 0.0
+    fdm["ic/phi-rad"] = phi
+    fdm["ic/beta-rad"] = 0.0
+    fdm["gear/gear-cmd-norm"] = fdm["gear/gear-pos-norm"] = 0.0
+    fdm["propulsion/set-running"] = -1
+    try:
+        fdm.run_ic()
+        t0 = time.perf_counter()
+        fdm.do_trim(5)
+    except Exception:   # noqa: BLE001 - JSBSim raises TrimFailureException (a RuntimeError)
+        return None
+    seconds = time.perf_counter() - t0
+    th, ph = fdm["attitude/theta-rad"], fdm["attitude/phi-rad"]
+    out = {k: fdm[p] for k, p in (("alpha", "aero/alpha-rad"), ("beta", "aero/beta-rad"), ("theta", "attitude/theta-rad"),
+                                   ("phi", "attitude/phi-rad"), ("vt_fps", "velocities/vt-fps"),
+                                   ("q", "velocities/q-rad_sec"), ("r", "velocities/r-rad_sec"))}
+    out["turn_rate"] = (out["q"] * np.sin(ph) + out["r"] * np.cos(ph)) / np.cos(th)
+    out["seconds"] = seconds
+    n = fdm.get_propulsion().get_num_engines()
+    out["thrust_lbf"] = sum(fdm[f"propulsion/engine[{i}]/thrust-lbs"] for i in range(n))
+    out["fdm"] = fdm
+    return out
+
+
+def compare_turn_trim(ac, h_m: float, vt_mps: float, phi: float) -> dict:
+    """aeset's full-system turn trim (V, gamma = 0, the turn rate and bank JSBSim trimmed) beside
+    JSBSim's do_trim(5).  Keys: status, jsbsim (None if its trim failed), d_alpha, d_beta,
+    d_elevator, d_aileron, d_rudder (rad: the surface positions JSBSim's FCS produced), d_thrust."""
+    from ..trim import trim
+
+    j = turn_trim(ac.path, h_m / FT, vt_mps / FT, phi)
+    out = {"aircraft": ac.name, "altitude": h_m, "V": vt_mps, "phi": phi, "jsbsim": j}
+    if j is None:
+        return out
+    fc = condition_for(ac, h_m, j["vt_fps"] * FT)
+    cons = {"V": fc.V, "gamma": 0.0, "turn_rate": j["turn_rate"], "phi": j["phi"]}
+    r = trim(ac, fc, "full", cons)
+    out["status"], out["aeset"] = r.status, r
+    if r.x is None or not np.all(np.isfinite(list(r.state.values()))):
+        return out
+    bu = ac.model
+    one = np.ones(1)
+    x = r.state
+    env, _ = bu.env_for(one * x["alpha"], one * x["beta"], one * x["p"], one * x["q"], one * x["r"], one * x["V"],
+                        {k: one * v for k, v in r.controls.items()}, fc, 0.0)
+    fdm = j.pop("fdm")
+    for name in ("elevator", "aileron", "rudder"):
+        prop = bu.m.bindings.bind[name]
+        out[f"d_{name}"] = float(np.ravel(env.get(prop))[0]) - fdm[prop]
+    T = sum(float(np.ravel(env.get("propulsion/engine" + (f"[{e.index}]" if e.index else "") + "/thrust-lbs"))[0])
+            for e in bu.m.engines)
+    out["d_alpha"] = x["alpha"] - j["alpha"]
+    out["d_beta"] = x["beta"] - j["beta"]
+    out["d_thrust"] = T / j["thrust_lbf"] - 1.0 if j["thrust_lbf"] else float("nan")
     return out

@@ -65,10 +65,8 @@ class JSBSimModel:
         self.mass = mass_properties(root.need("mass_balance"), [(t.contents, t.location) for t in self.tanks])
         gr = root.first("ground_reactions")   # fixed gear stays down in flight, retractable gear is up
         self.gear_down = not any(c.child_number("retractable", default=0.0) for c in (gr.all("contact") if gr else []))
-        for bad in ("buoyant_forces", "external_reactions"):
-            n = root.first(bad)
-            if bad == "buoyant_forces" and n is not None:
-                raise n.fail("gas cells (buoyant forces) are not supported")
+        if root.first("buoyant_forces") is not None:
+            raise root.first("buoyant_forces").fail("gas cells (buoyant forces) are not supported")
         self._fcs(root)
         self._aero(include(root.need("aerodynamics"), self.sys_folders))
         from .controls import Bindings
@@ -193,6 +191,10 @@ class JSBSimModel:
             elif not self.is_input(name):
                 raise node.fail(f"property {name} is not supported (not a state, control, configuration "
                                 "or steady FCS output)")
+            else:   # FGFCS links a surface's -pos-rad and -pos-deg, and mag- is |pos|: follow them
+                base = name.replace("fcs/mag-", "fcs/")
+                stack += [(base[:-3] + t, node) for f, t in (("rad", "deg"), ("deg", "rad")) if base.endswith("-pos-" + f)]
+                stack += [(base, node)] if base != name else []
 
     def _direct_refs(self) -> set:
         """Properties the aerodynamics reads, through named functions but not through the FCS."""
@@ -229,8 +231,7 @@ class JSBSimModel:
         return engine_property(self.engines, name)
 
     def throttle_position(self, env, i: int):
-        key = "fcs/throttle-pos-norm" + (f"[{i}]" if i else "")
-        return env.get(key)
+        return env.get("fcs/throttle-pos-norm" + (f"[{i}]" if i else ""))
 
     # -- evaluation ---------------------------------------------------------------------------------
     def env(self, n: int, state: dict, cuts: dict) -> Env:

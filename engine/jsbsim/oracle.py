@@ -248,7 +248,7 @@ def force_check(ac, seed: int = 12, per_altitude: int = 100) -> dict:
         env, _ = bu.env_for(a, b, p, q, r, V, controls, fc, 0.0)
         F, M = m.aero_body(env)
         Ft, Mt = m.thrust_body(env, u[:, 3])
-        props = {k: env.get(k) for k in m.needed if k.startswith("fcs/") and not k.startswith("fcs/throttle")}
+        props = {k: env.get(k) for k in m.needed if k.startswith(("fcs/", "gear/gear-pos")) and not k.startswith("fcs/throttle")}
         pos = env.get("fcs/throttle-pos-norm") if m.engines else None
         out, back = orc.evaluate(h / FT, a, b, V / FT, p, q, r, props, throttle=pos)
         if np.abs(back[:, 0] - a).max() > 1e-9:
