@@ -66,7 +66,6 @@ def trim_summary(rows) -> str:
     return s
 
 
-<<<<<<< HEAD
 def is_prop(ac) -> bool:
     return any(e.engine.kind in ("piston", "turboprop") for e in ac.model.m.engines)
 
@@ -99,7 +98,6 @@ def prop_row(ac):
         if jfail:
             ts += f" (JSBSim failed at {jfail})"
     return err, ts, rows
-=======
 TURNS = [(h, kt, phi) for h in ALTS for kt in (400.0, 500.0) for phi in (15.0, 30.0, 45.0)]
 KNOT = 0.514444
 
@@ -138,7 +136,6 @@ def held_summary(ac) -> str:
         return f"JSBSim's trim cannot trim it; no attainable point among {what}"
     return (f"JSBSim's trim cannot trim it; JSBSim's accelerations at aeset's {len(held)} attainable {what}: "
             f"max {max(h[0] for h in held):.1e} g, {max(h[1] for h in held):.1e} rad/s^2")
->>>>>>> cba8f0f (JSBSim configuration parameters: flaps (deg), flaps_norm, speedbrake, spoilers, gear set JSBSim's lever commands and run through the model's FCS at steady state; --set in trim/compute/atlas (--over), in the spec's fixed values (cache key, section file, presets); positions checked against JSBSim's settled FCS, forces at 500 states; turn trims vs JSBSim's do_trim(5) (crosscheck.py); JSBSimBuildup.thrust for the flight figures (aeset trim on a JSBSim aircraft crashed); linked -pos-rad/-deg followed in the support check)
 
 
 def matrix() -> tuple[list[str], dict]:
@@ -160,7 +157,7 @@ def matrix() -> tuple[list[str], dict]:
             err_s, ts, rows = prop_row(ac)
             detail[name] = rows
             note = "none found" if not ac.model.m.bindings.side else "region from data/jsbsim/" + name + ".json"
-            lines.append(f"| {name} | {loads} | yes | {err_s} | {ts} | {note} |")
+            lines.append(f"| {name} | {loads} | yes | {err_s} | {ts} | - | {describe(ac.model.m) or '-'} | {note} |")
             print(f"{name}: {time.perf_counter() - t:.1f} s", file=sys.stderr, flush=True)
             continue
         w = force_check(ac)
@@ -369,7 +366,6 @@ def main():
                 body.append(f"| {h:.0f} | {mach:.3f} | {c['status']} | {c['d_alpha'] / DEG:+.1e} | {c['d_elevator'] / DEG:+.1e} | "
                             f"{c['d_thrust'] * 100:+.1e} | {j['alpha'] / DEG:.3f} | {j['seconds'] * 1e3:.1f} |")
         body.append("")
-<<<<<<< HEAD
     if "c172p" in detail:
         body += ["## Level trims of the c172p at 5,000 ft (aeset minus JSBSim)", "",
                  "| speed (kt) | aeset status | alpha (deg) | elevator (deg) | throttle | JSBSim alpha (deg) | JSBSim throttle | "
@@ -381,7 +377,7 @@ def main():
                 body.append(f"| {kt:.0f} | {c['status']} | {c['d_alpha'] / DEG:+.1e} | {c['d_elevator'] / DEG:+.1e} | "
                             f"{r.controls['throttle'] - j['throttle_cmd']:+.1e} | {j['alpha'] / DEG:.3f} | "
                             f"{j['throttle_cmd']:.4f} | {rpm:.0f} |")
-=======
+        body.append("")
     if "f16:turns" in detail:
         body += ["## Turn trims of the f16 (aeset minus JSBSim's do_trim(5))", "",
                  "JSBSim holds the bank and flies the level turn at psidot = g tan(phi) / u; aeset trims the full "
@@ -397,7 +393,6 @@ def main():
                 body.append(f"| {h:.0f} | {kt:.0f} | {phi:.0f} | {c['status']} | " + " | ".join(
                     f"{c[k] / DEG:+.1e}" for k in ("d_alpha", "d_beta", "d_elevator", "d_aileron", "d_rudder"))
                     + f" | {c['d_thrust'] * 100:+.1e} | {j['alpha'] / DEG:.3f} | {j['seconds'] * 1e3:.1f} |")
->>>>>>> cba8f0f (JSBSim configuration parameters: flaps (deg), flaps_norm, speedbrake, spoilers, gear set JSBSim's lever commands and run through the model's FCS at steady state; --set in trim/compute/atlas (--over), in the spec's fixed values (cache key, section file, presets); positions checked against JSBSim's settled FCS, forces at 500 states; turn trims vs JSBSim's do_trim(5) (crosscheck.py); JSBSimBuildup.thrust for the flight figures (aeset trim on a JSBSim aircraft crashed); linked -pos-rad/-deg followed in the support check)
         body.append("")
     body += f16_comparison()
     DOC.write_text("\n".join(body) + "\n")

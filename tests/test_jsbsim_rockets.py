@@ -72,3 +72,18 @@ def test_jsbsim_holds_aesets_rocket_climb_and_glider_descent(name, h_m, mach, ga
     c = equilibrium_check(ac, h_m, {"V": V, "gamma": gamma_deg * DEG, "turn_rate": 0.0, "beta": 0.0})
     assert c["status"] == "attainable"
     assert c["linear_g"] < 1e-6 and c["angular"] < 1e-6, c["acc"]
+
+
+def test_rockets_research_aircraft_and_the_t38_are_supported():
+    # a regression guard (docs/jsbsim.md lists every model): the T38 through its sidecar
+    # (normalised surfaces), the Shuttle's surfaces behind lag filters with clipped inputs
+    for name in ("x24b", "X15", "Shuttle", "T38"):
+        load_aircraft(f"jsbsim:{name}")
+    assert "normalised" in load_aircraft("jsbsim:T38").caveat
+
+
+@pytest.mark.parametrize("name", ["ball", "mk82"])
+def test_bodies_without_control_surfaces_are_refused_with_the_reason(name):
+    with pytest.raises(JSBSimError) as e:
+        load_aircraft(f"jsbsim:{name}")
+    assert "reads no elevator" in str(e.value) and "\n" not in str(e.value)

@@ -277,6 +277,9 @@ def _caveat(m: JSBSimModel) -> str:
     base = ("JSBSim model: gear up, flaps and speedbrake retracted unless set"
             + (f" (configuration: {cfg})" if cfg else "") + ", ground effect off, FCS at steady state with "
             "the surfaces as controls; forces checked against JSBSim 1.3.3")
+    if m.bindings.side.get("normalised"):
+        base += (f"; its {', '.join(m.bindings.side['normalised'])} are the FCS's normalised positions "
+                 "(-1..1, not radians: data/jsbsim/" + m.key + ".json)")
     if any(e.engine.kind == "rocket" for e in m.engines):
         base += ("; rocket: steady thrust along the nozzle above its minimum throttle, mass of the file's "
                  "propellant load held fixed")

@@ -141,6 +141,9 @@ class Bindings:
         lo, hi = [], []
         side = self.side.get("limits", {})
         for name in CONTROLS[:3]:
+            if self.bind[name] not in self.model.needed:
+                raise JSBSimError(f"{self.model.path}: the aerodynamics reads no {name} ({self.bind[name]} or a "
+                                  "sidecar's binding): aeset's trims need elevator, aileron and rudder")
             if f"{name}_deg" in side:
                 a, b = side[f"{name}_deg"]
                 lo.append(math.radians(a))

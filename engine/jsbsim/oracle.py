@@ -203,7 +203,9 @@ def compare_level_trim(ac, h_m: float, vt_mps: float) -> dict:
     T = sum(float(env.get("propulsion/engine" + (f"[{e.index}]" if e.index else "") + "/thrust-lbs")[0])
             for e in bu.m.engines)
     out["d_alpha"] = r.state["alpha"] - j["alpha"]
-    out["d_elevator"] = float(env.get("fcs/elevator-pos-rad")[0]) - j["elevator_pos"]
+    prop = bu.m.bindings.bind["elevator"]   # the surface position aeset's elevator sets (the T38's is normalised)
+    jsb = j["elevator_pos"] if prop == "fcs/elevator-pos-rad" else _TRIM_FDMS[str(ac.path)][prop]
+    out["d_elevator"] = float(np.ravel(env.get(prop))[0]) - jsb
     out["d_thrust"] = T / j["thrust_lbf"] - 1.0 if j["thrust_lbf"] else float("nan")
     out["thrust_lbf"] = T
     return out

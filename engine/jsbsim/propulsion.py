@@ -4,8 +4,8 @@ Turbine (JSBSim-Team/jsbsim, src/models/propulsion/FGTurbine.cpp, Run and Calcul
 spool speeds settled (N2 normalised = throttle position t = min(throttle, 1)):
     T = Tmil [I + (1 - I) M t^2]               I, M: IdleThrust, MilThrust tables (Mach, density altitude)
     AugMethod 1: T = Tmax A above t = 0.99     A: AugThrust table
+    T *= 1 - bleed demand (the dry thrust)
     AugMethod 2: T += (Tmax A - T) min(throttle - 1, 1) for throttle > 1
-    T *= 1 - bleed demand
 Pistons and turboprops drive propellers (piston.py, turboprop.py, propeller.py; their steady
 state, power absorbed = power delivered, in steady.py).  Rockets: engine/jsbsim/rocket.py.  A ``direct`` thruster passes the engine thrust along its
 direction (orient pitch, yaw: (cos p cos y, cos p sin y, -sin p), FGForce.cpp) at its location;
@@ -80,14 +80,16 @@ class Turbine:
     def _steady(self, env, throttle):
         t = np.minimum(throttle, 1.0)
         idle, mil = self.idle_fn(env), self.mil_fn(env)
-        T = self.mil * idle + self.mil * (1.0 - idle) * mil * t * t
+        # bleed comes off the dry thrust, before the afterburner (FGTurbine::Run; measured on the
+        # T38's J85, bleed 0.03, method 2: JSBSim's thrust is T_dry (1 - bleed) + (Tmax A - that) a)
+        T = (self.mil * idle + self.mil * (1.0 - idle) * mil * t * t) * (1.0 - self.bleed)
         if self.augmented:
             tmax = self.max * self.aug_fn(env)
             if self.method == 1:
                 T = np.where(t > 0.99, tmax, T)
             else:
                 T = T + (tmax - T) * np.clip(throttle - 1.0, 0.0, 1.0)
-        return T * (1.0 - self.bleed)
+        return T
 
 
 class Thruster:
