@@ -10,31 +10,14 @@ from __future__ import annotations
 
 import argparse
 import os
-import socket
-import statistics
 import sys
-import tempfile
 import time
 
 from viser import _messages
 
-from aeset.app.serve import Explorer
-from aeset.app.wsclient import ViserClient
+from served import percentiles, serving, settle
 
 AIM = 0.150
-
-
-def free_port():
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        return s.getsockname()[1]
-
-
-def settle(client, quiet=0.2):
-    last = -1
-    while client.count() != last:
-        last = client.count()
-        time.sleep(quiet)
 
 
 def main(argv=None) -> int:
@@ -42,11 +25,7 @@ def main(argv=None) -> int:
     ap.add_argument("--repeat", type=int, default=30)
     args = ap.parse_args(argv)
     load = os.getloadavg()[0]
-    with tempfile.TemporaryDirectory() as cache:
-        ex = Explorer(port=free_port(), cache_dir=cache)
-        client = ViserClient(ex.url)
-        s = ex.wait_for_session()
-        client.wait_for(lambda m: m["type"] == "LabelMessage")
+    with serving(0.2) as (ex, client, s):
         s.open_atlas("f16-envelope")
         s.wait(120)
         settle(client)
@@ -69,14 +48,10 @@ def main(argv=None) -> int:
             s.step_atlas(dim, (s.atlas_index[dim] + 1) % at.shape[dim])
             inside.append(time.perf_counter() - t1)
             settle(client, 0.05)
-        client.close()
-        time.sleep(0.3)
-        ex.stop()
     print(f"atlas {at.shape} of {at.axes[0].values.size} x {at.axes[1].values.size} sections; {args.repeat} steps; "
           f"load average {load:.2f} on {os.cpu_count()} cores")
     for label, xs in (("slider step -> section received (websocket)", wire), ("step_atlas inside the server", inside)):
-        xs = sorted(xs)
-        med, p90 = statistics.median(xs), xs[min(len(xs) - 1, int(0.9 * len(xs)))]
+        med, p90 = percentiles(xs, 0.9)
         print(f"{label:<48s} median {med * 1e3:7.1f} ms  p90 {p90 * 1e3:7.1f} ms  aim {AIM * 1e3:.0f} ms  "
               f"ratio {med / AIM:.2f}")
     return 0

@@ -7,61 +7,38 @@ Starts an in-process Explorer on a free port, connects one real websocket client
 - click: from sending a scene click (ScenePointerMessage) to receiving the spectrum figure
   update, over the socket; and the server's own time inside Session.click_point;
 - cached section: from choosing a bundled preset / a disk-cached spec to receiving the
-  stability-map update (the last thing Session.show sends), and the time inside the call.
+  status-line update (the last thing Session.show sends), and the time inside the call.
 Aims (issue 5): click <= 100 ms, cached section <= 150 ms.
 """
 from __future__ import annotations
 
 import argparse
-import socket
-import statistics
 import sys
-import tempfile
 import time
 
 import numpy as np
 
 from aeset.app import scene
-from aeset.app.serve import Explorer
-from aeset.app.wsclient import ViserClient
+from served import percentiles, serving, settle
 
 AIM_CLICK = 0.100
 AIM_SECTION = 0.150
 
 
-def free_port():
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        return s.getsockname()[1]
-
-
-def settle(client, quiet=0.3):
-    last = -1
-    while client.count() != last:
-        last = client.count()
-        time.sleep(quiet)
-
-
 def stats(xs):
-    xs = sorted(xs)
-    return statistics.median(xs), xs[min(len(xs) - 1, int(0.9 * len(xs)))]
+    return percentiles(xs, 0.9)
 
 
 def main(argv=None):
     ap = argparse.ArgumentParser()
     ap.add_argument("--repeat", type=int, default=20)
     args = ap.parse_args(argv)
-    with tempfile.TemporaryDirectory() as cache:
-        ex = Explorer(port=free_port(), cache_dir=cache)
-        client = ViserClient(ex.url)
-        s = ex.wait_for_session()
-        client.wait_for(lambda m: m["type"] == "LabelMessage")
-        settle(client)
+    with serving() as (ex, client, s):
         sec = s.section
         lay = scene.layout_for(sec)
         att = np.argwhere(sec.attainable)
         rng = np.random.default_rng(0)
-        uuid = s.h_spectrum._impl.uuid
+        uuid = s.panel.h_spectrum._impl.uuid
 
         # -- click -> spectrum --------------------------------------------------------------
         wire, inside = [], []
@@ -80,7 +57,7 @@ def main(argv=None):
             settle(client, 0.05)
 
         # -- cached section -> shown --------------------------------------------------------
-        map_uuid = s.h_map._impl.uuid
+        map_uuid = s.panel.h_msg._impl.uuid  # the status line: the last thing Session.show sends
         presets = [p for p in ("f16-fig6a", "f16-fig6b", "f16-fig6c", "f18-fig4a", "f14-fig8a") if ex.bundled(p)]
         sec_wire, sec_inside = [], []
         if presets:
@@ -106,6 +83,8 @@ def main(argv=None):
         settle(client, 0.1)
         for k in range(6):
             ex._memory.clear()
+            s.say("")  # the status line changes when the section is shown (an unchanged one is not resent)
+            settle(client, 0.05)
             n = client.count()
             t0 = time.perf_counter()
             s.set_range(0, -10.0, 45.0, 40 - k % 2)
@@ -113,9 +92,6 @@ def main(argv=None):
             t_recv, _ = client.wait_for(lambda m: m["type"] == "GuiUpdateMessage" and m["uuid"] == map_uuid, since=n)
             disk.append(t_recv - t0)
             settle(client, 0.1)
-        client.close()
-        time.sleep(0.3)
-        ex.stop()
 
     def line(label, xs, aim):
         med, p90 = stats(xs)

@@ -47,3 +47,67 @@ def ab_section_30x24():
     return compute(SectionSpec("f16-sl", "reduced", ("alpha", "beta", "omega_v"),
                                (AxisSpec("alpha", -10 * DEG, 45 * DEG, 30), AxisSpec("beta", -20 * DEG, 20 * DEG, 24)),
                                fixed=(("omega_v", 0.0),)))
+
+
+# -- a real explorer server and its tabs (the browser's protocol over a real websocket) ----------
+
+def free_port() -> int:
+    """A TCP port nothing listens on now (for an in-process Explorer or a spawned server)."""
+    import socket
+
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+def settle(client, quiet=0.2, timeout=10.0):
+    """Wait until no message has reached ``client`` for ``quiet`` seconds (at most ``timeout``)."""
+    import time
+
+    t0 = time.monotonic()
+    last = -1
+    while time.monotonic() - t0 < timeout:
+        n = client.count()
+        if n == last:
+            return
+        last = n
+        time.sleep(quiet)
+
+
+def open_tab(explorer, timeout=20.0):
+    """One browser tab: a websocket client and the session the server built for it, after its
+    panel and first section arrived (so message counts a test takes see only what it caused)."""
+    import time
+
+    from aeset.app.wsclient import ViserClient
+
+    before = set(explorer.sessions)
+    client = ViserClient(explorer.url)
+    t0 = time.monotonic()
+    while not (set(explorer.sessions) - before):
+        assert time.monotonic() - t0 < timeout, "the server built no session for the connection"
+        time.sleep(0.02)
+    session = explorer.sessions[max(set(explorer.sessions) - before)]
+    client.wait_for(lambda m: m["type"] == "LabelMessage")
+    settle(client)
+    return client, session
+
+
+@pytest.fixture(scope="module")
+def explorer(tmp_path_factory):
+    """An in-process ``Explorer`` (what ``aeset-serve`` runs) on a free port, one per test module."""
+    from aeset.app.serve import Explorer
+
+    ex = Explorer(port=free_port(), cache_dir=tmp_path_factory.mktemp("cache"))
+    yield ex
+    ex.stop()
+
+
+@pytest.fixture()
+def tab(explorer):
+    """One browser tab on the module's explorer; its job cancelled and its socket closed after."""
+    client, session = open_tab(explorer)
+    yield client, session
+    session.cancel()
+    session.wait(10)
+    client.close()

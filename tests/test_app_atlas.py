@@ -5,47 +5,15 @@ Every slider step shows the atlas's precomputed section for that index (no compu
 runs), with the form set to its flight condition; a clicked point stays selected across steps
 with its own spectrum; lines and exports work on an atlas section as on any other.
 """
-import socket
 import time
 
 import numpy as np
-import pytest
 
-from aeset.app.serve import ATLASES_DIR, Explorer
-from aeset.app.wsclient import ViserClient
+from aeset.app.serve import ATLASES_DIR
 from aeset.engine.atlas import Atlas
 from aeset.engine.units import DEG
 
 NAME = "f16-envelope"
-
-
-def free_port() -> int:
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        return s.getsockname()[1]
-
-
-@pytest.fixture(scope="module")
-def explorer(tmp_path_factory):
-    ex = Explorer(port=free_port(), cache_dir=tmp_path_factory.mktemp("cache"))
-    yield ex
-    ex.stop()
-
-
-@pytest.fixture()
-def tab(explorer):
-    before = set(explorer.sessions)
-    client = ViserClient(explorer.url)
-    t0 = time.monotonic()
-    while not (set(explorer.sessions) - before):
-        assert time.monotonic() - t0 < 10, "the server built no session for the connection"
-        time.sleep(0.02)
-    session = explorer.sessions[max(set(explorer.sessions) - before)]
-    client.wait_for(lambda m: m["type"] == "LabelMessage")
-    yield client, session
-    session.cancel()
-    session.wait(10)
-    client.close()
 
 
 def _wait(cond, timeout=20.0):

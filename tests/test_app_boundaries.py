@@ -9,7 +9,7 @@ import pytest
 from aeset.app import figures, scene
 from aeset.app.style import limit_group
 from aeset.app.view import SURFACE_OPACITY
-from test_app_server import explorer, settle, tab  # noqa: F401  (fixtures: a real server and tab)
+from conftest import settle  # the explorer and tab fixtures are conftest's
 
 
 def test_curve_segments_sit_where_the_curve_points_are(ab_section_30x24):

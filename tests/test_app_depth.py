@@ -1,6 +1,6 @@
 """The explorer's point in depth: modes, flight figures, levels, linear model export, simulation
 with its flight drawn beside the section, locus branches by mode, colouring by level.
-Pure builders first, then a real server (the fixtures of test_app_server)."""
+Pure builders first, then a real server (the explorer and tab fixtures of conftest)."""
 import io
 import time
 
@@ -17,8 +17,6 @@ from aeset.engine.point import result_report, section_report
 from aeset.engine.section import Section
 from aeset.engine.simulate import Perturbation, simulate_result
 from aeset.engine.units import DEG
-
-from test_app_server import explorer, free_port, settle, tab  # noqa: F401 - fixtures
 
 COND = FlightCondition.from_mach(5000.0, 0.4)
 

@@ -14,40 +14,10 @@ import pytest
 from viser import _messages
 
 from aeset.app.serve import SECTIONS_DIR, Explorer
-from aeset.app.wsclient import ViserClient
 from aeset.engine.compute import AxisSpec, SectionSpec
 from aeset.engine.units import DEG
 
-from test_app_server import free_port, settle
-
-
-@pytest.fixture(scope="module")
-def explorer(tmp_path_factory):
-    ex = Explorer(port=free_port(), cache_dir=tmp_path_factory.mktemp("cache"))
-    yield ex
-    ex.stop()
-
-
-def open_tab(explorer):
-    before = set(explorer.sessions)
-    client = ViserClient(explorer.url)
-    t0 = time.monotonic()
-    while not (set(explorer.sessions) - before):
-        assert time.monotonic() - t0 < 20, "the server built no session for the connection"
-        time.sleep(0.02)
-    session = explorer.sessions[max(set(explorer.sessions) - before)]
-    client.wait_for(lambda m: m["type"] == "LabelMessage")
-    settle(client)
-    return client, session
-
-
-@pytest.fixture()
-def tab(explorer):
-    client, session = open_tab(explorer)
-    yield client, session
-    session.cancel()
-    session.wait(10)
-    client.close()
+from conftest import free_port, open_tab  # the explorer and tab fixtures are conftest's too
 
 
 @pytest.fixture()

@@ -1,7 +1,6 @@
 """JSBSim aircraft in the explorer: listed apart after the built-in aircraft, with their caveat;
 only the models the server was started with can be chosen (never a path a client names)."""
 import shutil
-import socket
 import time
 
 import pytest
@@ -10,11 +9,7 @@ from aeset.app.serve import Explorer
 from aeset.app.wsclient import ViserClient
 from aeset.engine.jsbsim.aircraft import shipped_models
 
-
-def free_port() -> int:
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        return s.getsockname()[1]
+from conftest import free_port
 
 
 @pytest.fixture(scope="module")

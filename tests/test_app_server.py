@@ -2,7 +2,6 @@
 runs) on a free port, driven through a real websocket connection speaking viser's
 protocol (app/wsclient.py) and through the session methods the GUI callbacks call."""
 import json
-import socket
 import subprocess
 import sys
 import time
@@ -10,56 +9,12 @@ import time
 import numpy as np
 import pytest
 
-from aeset.app.serve import Explorer
 from aeset.app.wsclient import ViserClient
 from aeset.app import scene
 from aeset.app.chain import point_text
 from aeset.engine.units import DEG
 
-
-def free_port() -> int:
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        return s.getsockname()[1]
-
-
-@pytest.fixture(scope="module")
-def explorer(tmp_path_factory):
-    ex = Explorer(port=free_port(), cache_dir=tmp_path_factory.mktemp("cache"))
-    yield ex
-    ex.stop()
-
-
-@pytest.fixture()
-def tab(explorer):
-    """One browser tab: a websocket client and the session the server built for it."""
-    before = set(explorer.sessions)
-    client = ViserClient(explorer.url)
-    t0 = time.monotonic()
-    while not (set(explorer.sessions) - before):
-        assert time.monotonic() - t0 < 10, "the server built no session for the connection"
-        time.sleep(0.02)
-    session = explorer.sessions[max(set(explorer.sessions) - before)]
-    # let the panel and the default section arrive, so message counts taken by a test
-    # only see what that test caused
-    client.wait_for(lambda m: m["type"] == "LabelMessage")
-    settle(client)
-    yield client, session
-    session.cancel()
-    session.wait(10)
-    client.close()
-
-
-def settle(client, quiet=0.2, timeout=10.0):
-    """Wait until no message has arrived for ``quiet`` seconds."""
-    t0 = time.monotonic()
-    last = -1
-    while time.monotonic() - t0 < timeout:
-        n = client.count()
-        if n == last:
-            return
-        last = n
-        time.sleep(quiet)
+from conftest import free_port, settle  # the explorer and tab fixtures are conftest's too
 
 
 def _plotly_xy(updates):

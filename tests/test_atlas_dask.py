@@ -7,7 +7,6 @@ same command resumes from them.  Every process a test starts is stopped, also wh
 import json
 import os
 import signal
-import socket
 import subprocess
 import sys
 import threading
@@ -22,17 +21,12 @@ from aeset.engine.cache import SectionCache
 from aeset.engine.compute import AxisSpec, SectionSpec
 from aeset.engine.units import DEG
 
+from conftest import free_port
 from test_atlas import assert_atlases_equal
 
 BIN = Path(sys.executable).parent
 ATLAS_ARGS = ["--aircraft", "f16-sl", "--system", "reduced", "--axis", "alpha=-10:40:14", "--axis", "beta=-20:20:12",
               "--set", "omega_v=30", "--over", "mach=0.3:0.5:3", "--over", "altitude_m=0,6000"]
-
-
-def _free_port() -> int:
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        return s.getsockname()[1]
 
 
 class Processes:
@@ -78,7 +72,7 @@ def cluster(tmp_path_factory):
     from distributed import Client
 
     procs = Processes(tmp_path_factory.mktemp("dask-logs"))
-    port = _free_port()
+    port = free_port()
     address = f"tcp://127.0.0.1:{port}"
     try:
         procs.start("scheduler", BIN / "dask", "scheduler", "--host", "127.0.0.1", "--port", port, "--no-dashboard")
