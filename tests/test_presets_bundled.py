@@ -7,6 +7,7 @@ from aeset.engine.compute import compute, resolve_aircraft, validate_spec
 from aeset.engine.lines import compute_line
 from aeset.engine.presets import PRESETS
 from aeset.engine.section import Section
+from aeset.engine.section_checks import verify_file
 
 from conftest import assert_section_sound
 
@@ -21,6 +22,13 @@ def test_preset_validates_and_bundled_file_sound(name):
     assert_section_sound(sec)
     assert sec.attrs["spec"] == p.spec.to_dict()  # the file is of this preset, not an older one
     assert sec.attainable.any()
+
+
+@pytest.mark.parametrize("name", list(PRESETS))
+def test_bundled_file_carries_its_checksum(name):
+    """Written by the sealing writer (scripts/make_bundled_sections.py): the SHA-256 in its user
+    block matches, so a damaged shipped file is refused before libhdf5 reads it."""
+    assert verify_file(BUNDLED / f"{name}.h5") is True
 
 
 def test_bundled_sections_total_size():
