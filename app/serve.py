@@ -64,6 +64,7 @@ class Explorer:
                                   on_warning=lambda text: log.warning("%s", text))
         self.slots = ComputeSlots(max_computations)
         wire.install()  # a message that does not decode is one log line, not a closed connection
+        _limit_arenas()  # before the tabs' threads start allocating
         self.sections_dir = Path(sections_dir) if sections_dir is not None else None
         self._memory: collections.OrderedDict = collections.OrderedDict()
         self._memory_lock = threading.Lock()
@@ -215,6 +216,23 @@ class Explorer:
         for s in list(self.sessions.values()):
             s.close()
         self.server.stop()
+
+
+MALLOC_ARENAS = 2
+
+
+def _limit_arenas() -> None:
+    """At most ``MALLOC_ARENAS`` glibc malloc arenas in this process.  Every thread that allocates
+    (viser's callback threads, the tabs' jobs) otherwise gets an arena of its own, and freed
+    memory stays scattered over them: 100 tabs opened and closed left RSS 80-190 MB above the
+    start even after ``malloc_trim``; with two arenas it stayed within 15 MB (the threads hold
+    the GIL while they allocate, so they hardly contend for an arena)."""
+    import ctypes
+
+    try:
+        ctypes.CDLL("libc.so.6").mallopt(-8, MALLOC_ARENAS)  # M_ARENA_MAX
+    except (OSError, AttributeError):  # not glibc
+        pass
 
 
 def _release_memory() -> None:
