@@ -4,7 +4,7 @@ One table, ``CLASS_STYLE``, gives every stability class its colour and its glyph
 paper's Fig. 2 shapes); ``GLYPHS`` gives every glyph its three drawings: the flat scene
 mesh (unit radius, in the xy plane), the plotly marker symbol and the legend's inline SVG.
 The explorer's scene, its legend, its plotly figures and the docs figures
-(``scripts/make_paper_comparison.py``) all read these tables, so they cannot disagree.
+(``scripts/paper_figures.py``) all read these tables, so they cannot disagree.
 Adding a stability class to the engine means adding its row here, nothing else
 (``tests/test_app_style.py`` fails for a class without a style).
 
@@ -18,6 +18,7 @@ from typing import Callable
 
 import numpy as np
 
+from aeset.engine.analysis import limit_group  # the LIMIT_COLORS key of a limiting variable
 from aeset.engine.stability import StabilityClass
 
 
@@ -239,11 +240,6 @@ def class_style(code_or_key) -> ClassStyle:
     """The style of a class code (int) or key (str)."""
     key = code_or_key if isinstance(code_or_key, str) else StabilityClass(int(code_or_key)).key
     return CLASS_STYLE[key]
-
-
-def limit_group(name: str) -> str:
-    """The LIMIT_COLORS key of a limiting variable's name (every state shares 'state')."""
-    return name if name in LIMIT_COLORS else "state"
 
 
 def marker_mesh(glyph: str) -> tuple[np.ndarray, np.ndarray]:

@@ -83,7 +83,7 @@ def variants(only) -> list[Variant]:
 
 
 def _comparison():
-    spec = importlib.util.spec_from_file_location("paper_comparison", ROOT / "scripts" / "make_paper_comparison.py")
+    spec = importlib.util.spec_from_file_location("paper_findings", ROOT / "scripts" / "paper_findings.py")
     mod = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(mod)
     return mod
@@ -111,15 +111,9 @@ def findings(cmp, variant: Variant, cache: SectionCache, log) -> list[tuple[str,
 
     cmp.load, cmp.compute, cmp.load_aircraft = load, compute, load_aircraft_v
     try:
-        extra: dict = {}
-        results = cmp.extra_computations()
-        figs = (cmp.f18_envelope(results, extra) + [cmp.f18_helices(results)] + cmp.f18_reduced(extra)
-                + [cmp.f18_roll_line()] + cmp.f16_reduced(extra) + [cmp.f16_roll_line()] + cmp.f14_reduced(extra)
-                + [cmp.f14_pullup()])
+        figs = cmp.all_findings()
     finally:
         cmp.load, cmp.compute, cmp.load_aircraft = bundled_load, real_compute, real_load_aircraft
-    order = {n: i for i, n in enumerate(PRESETS)}
-    figs.sort(key=lambda F: order[F.preset])
     return [(F.preset, what, paper, value, ok) for F in figs for what, paper, value, ok in F.rows]
 
 

@@ -11,13 +11,15 @@ import dataclasses
 
 import numpy as np
 
+from aeset.engine import analysis as an
 from aeset.engine.aircraft import DATA_DIR
 from aeset.engine.compute import AxisSpec, compute
+from aeset.engine.boundaries import TOL
 from aeset.engine.curves import MAX_STEPS, section_curves
 from aeset.engine.lines import compute_line
 from aeset.engine.presets import PRESETS
 from aeset.engine.section import Section
-from aeset.engine.units import DEG
+from aeset.engine.units import DEG, display_unit
 
 REDUCED_SECTIONS = [f"{a}-fig{n}{s}" for a, n in (("f18", 4), ("f16", 6), ("f14", 8)) for s in "abcd"]
 KIND_NAMES = {"hopf": "Hopf", "real_crossing": "real crossing", "fold": "fold", "attainability": "attainability"}
@@ -42,23 +44,13 @@ def _kind_table(rows) -> str:
     out = ["| figure | Hopf curves (vertices) | real-crossing curves (vertices) | fold points | "
            "Hopf + real vertices on a breakpoint | attainability vertices |", "|---|---|---|---|---|---|"]
     for fig, cs in rows:
-        by = {k: [c for c in cs if c.kind == k] for k in KIND_NAMES}
-        hr = by["hopf"] + by["real_crossing"]
-        nv = sum(len(c.points) for c in hr)
-        nk = sum(int(c.kink.sum()) for c in hr)
-        out.append(f"| {fig} | {len(by['hopf'])} ({sum(len(c.points) for c in by['hopf'])}) | "
-                   f"{len(by['real_crossing'])} ({sum(len(c.points) for c in by['real_crossing'])}) | "
-                   f"{sum(len(c.points) for c in by['fold'])} | "
+        by = an.curve_summary(cs)
+        h, r = by.get("hopf", (0, 0, 0)), by.get("real_crossing", (0, 0, 0))
+        nv, nk = h[1] + r[1], h[2] + r[2]
+        out.append(f"| {fig} | {h[0]} ({h[1]}) | {r[0]} ({r[1]}) | {by.get('fold', (0, 0, 0))[1]} | "
                    f"{nk} of {nv}{f' ({100 * nk / nv:.0f} %)' if nv else ''} | "
-                   f"{sum(len(c.points) for c in by['attainability'])} |")
+                   f"{by.get('attainability', (0, 0, 0))[1]} |")
     return "\n".join(out)
-
-
-def _on_line(cs, kind, d, value_si, tol):
-    """Vertices of ``kind`` within tol of the coordinate line axis d = value: (other coordinate, kink)."""
-    pts = [(c.points[i, 1 - d], bool(c.kink[i])) for c in cs if c.kind == kind
-           for i in range(len(c.points)) if abs(c.points[i, d] - value_si) <= tol]
-    return sorted(pts)
 
 
 def _line_case(section, line, kind, coord, window):
@@ -70,31 +62,31 @@ def _line_case(section, line, kind, coord, window):
     axes = tuple(AxisSpec(n, lo * DEG, hi * DEG, k) for n, lo, hi, k in window)
     win = compute(dataclasses.replace(PRESETS[section].spec, axes=axes), boundaries="full")
     other = win.axes[1 - d].values
-    found = [p for p, _ in _on_line(win.curves, kind, d, value * scale, 1e-12)
+    found = [p for p, _ in an.curve_vertices_on(win.curves, kind, d, value * scale, 1e-12)
              if np.min(np.abs(other - p)) > 1e-9]
     lo, hi = other[0], other[-1]
     ev_in = [e for e in events if lo < e["value"] < hi]
-    # the bundled 40 x 40 section near the line (its grid does not hold it)
+    # the bundled section near the line (its grid does not hold it)
     big = load(section)
     step = np.ptp(big.axes[d].values) / (big.axes[d].values.size - 1)
-    near = _on_line(curves_of(big), kind, d, value * scale, 1e-3 * step)
+    near = an.curve_vertices_on(curves_of(big), kind, d, value * scale, 1e-3 * step)
     return {"line": ln, "events": events, "ev_in": ev_in, "found": found, "window": win, "near": near,
-            "branch": ln.branch, "d": d}
+            "branch": ln.branch, "d": d, "grid": " x ".join(str(n) for n in big.shape)}
 
 
 def curves_markdown() -> str:
     rows = [(PRESETS[n].figure, curves_of(load(n))) for n in REDUCED_SECTIONS]
-    all_hr = [c for _, cs in rows for c in cs if c.kind in ("hopf", "real_crossing")]
-    nv = sum(len(c.points) for c in all_hr)
-    nk = sum(int(c.kink.sum()) for c in all_hr)
-    folds = sum(len(c.points) for _, cs in rows for c in cs if c.kind == "fold")
+    total = an.curve_summary([c for _, cs in rows for c in cs])
+    h, r = total.get("hopf", (0, 0, 0)), total.get("real_crossing", (0, 0, 0))
+    nv, nk, folds = h[1] + r[1], h[2] + r[2], total.get("fold", (0, 0, 0))[1]
+    figs = ", ".join(sorted({PRESETS[n].figure.rstrip("abcd") for n in REDUCED_SECTIONS}))
     lines = ["## What the boundary curves show that the marker maps do not\n",
              "aeset locates on every 2-D section the curves where a complex pair crosses the imaginary axis "
              "(Hopf), where a real eigenvalue crosses zero (real crossing), where the continued sheet of "
              "equilibria ends (fold) and where a control or state reaches its limit (attainability), each "
-             "on the grid edges where it changes side, refined on the edge to 1e-3 of the grid step "
+             f"on the grid edges where it changes side, refined on the edge to {TOL:g} of the grid step "
              "(`aeset.engine.boundaries`). The paper's maps show only which class each grid point has. Over "
-             f"its twelve reduced sections (Figs. 4, 6, 8), the curves found:\n", _kind_table(rows), "",
+             f"its {len(rows)} reduced sections ({figs}), the curves found:\n", _kind_table(rows), "",
              f"- **Where the class changes is mostly a table breakpoint.** {nk} of the {nv} Hopf and "
              f"real-crossing vertices ({100 * nk / max(nv, 1):.0f} %) lie on a breakpoint of the linearly "
              "interpolated tables, where the eigenvalues jump rather than pass through zero: there the "
@@ -106,12 +98,12 @@ def curves_markdown() -> str:
              "point and hides the other.", ""]
     lines.append("### The paper's lines on its sections\n")
     lines.append("| line | event | line's located value | section curve where its grid holds the line | "
-                 "bundled 40 x 40 section near the line |")
+                 "bundled section near the line (its grid) |")
     lines.append("|---|---|---|---|---|")
     notes = []
     for section, line, kind, coord, window in LINE_CASES:
         r = _line_case(section, line, kind, coord, window)
-        unit = "deg/s" if r["d"] == 0 else "deg"
+        unit = display_unit(PRESETS[section].spec.axes[1 - r["d"]].name)
         fig_l, fig_s = PRESETS[line].figure, PRESETS[section].figure
         vals = ", ".join(f"{e['value'] / DEG:.3f}" for e in r["ev_in"]) or "none"
         found = ", ".join(f"{v / DEG:.3f}" for v in r["found"]) or "none"
@@ -122,12 +114,13 @@ def curves_markdown() -> str:
                   f"{ks} on a breakpoint")
         else:
             nr = "no vertex on it"
+        nr = f"{r['grid']}: {nr}"
         lines.append(f"| {fig_l} on {fig_s} | {KIND_NAMES[kind]} | {vals} {unit} | {found} {unit} | {nr} |")
         br = r["branch"]
         if br is not None:
             nb = {t: sum(e["type"] == t for e in br.events) for t in ("fold", "branch_point")}
             ax = r["line"].axes[0]
-            unit_l = "deg/s" if ax.name == "omega_v" else "deg"
+            unit_l = display_unit(ax.name)
             end = ("to the line's end" if br.value.max() >= ax.values[-1] - 1e-9 else
                    f"to where it leaves X x U by more than the trim's excursion band (the line's grid runs to "
                    f"{ax.values[-1] / DEG:.0f} {unit_l})")

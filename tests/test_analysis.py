@@ -128,3 +128,97 @@ def test_a_symmetric_aircraft_gives_a_mirror_symmetric_section():
     flipped = Section(axes=sec.axes, states=sec.states, controls=sec.controls,
                       data={k: v[:, ::-1] for k, v in sec.data.items()})
     assert an.boundary_counts(sec) == an.boundary_counts(flipped)
+
+
+def _loop_edges(att, along, side):
+    """The last attainable point of each grid line, found by a plain loop."""
+    out = []
+    n_other = att.shape[1 - along]
+    for r in range(n_other):
+        line = att[r, :] if along == 1 else att[:, r]
+        ks = [k for k in range(line.size) if line[k]]
+        if ks:
+            k = max(ks) if side > 0 else min(ks)
+            out.append((r, k) if along == 1 else (k, r))
+    return out
+
+
+def test_edge_points_and_what_stops_each_line():
+    att = disc(9, 11)
+    att[0, 5] = att[8, 5] = True  # lines that reach the grid's low and high ends along axis 0
+    rng = np.random.default_rng(1)
+    limit = rng.choice([-1, 3, 5, 6, 7], size=att.shape)
+    sec = synthetic(att, limit)
+    groups = {5: "elevator", 6: "aileron", 7: "rudder", 3: "state", -1: "not converged"}
+    for along in (0, 1):
+        for side in (-1, 1):
+            pts = an.edge_points(sec, along, side)
+            assert pts == _loop_edges(att, along, side) and len(pts) > 3
+            expected = []
+            for i, j in pts:
+                k = (j if along == 1 else i) + side
+                nb = (i, k) if along == 1 else (k, j)
+                inside = 0 <= k < att.shape[along]
+                expected.append(((i if along == 1 else j), groups[int(limit[nb])] if inside else "grid edge"))
+            assert an.edge_limits(sec, along, side) == expected
+            assert an.side_limits(sec, along, side) == Counter(g for _, g in expected)
+    assert ("grid edge" in an.side_limits(sec, 0, +1)) and ("grid edge" in an.side_limits(sec, 0, -1))
+    assert an.both_side_limits(sec, 1) == an.side_limits(sec, 1, +1) + an.side_limits(sec, 1, -1)
+    assert an.both_side_limits(sec, 1, rows=[4]) == Counter(g for r, g in an.edge_limits(sec, 1, 1) + an.edge_limits(sec, 1, -1)
+                                                           if r == 4)
+
+
+def test_edge_state_reads_the_state_at_the_edge_points():
+    att = disc(9, 11)
+    sec = synthetic(att)
+    x = np.random.default_rng(2).normal(size=att.shape + (5,))
+    sec.data["x"] = x
+    pts = an.edge_points(sec, 0, +1)
+    assert np.allclose(an.edge_state(sec, 0, +1, "beta"), [abs(x[i, j, 4]) for i, j in pts])
+    assert an.spread([3.0, 1.0, 2.0, 10.0]) == (1.0, 2.5, 10.0)
+    assert all(np.isnan(an.spread([])))
+
+
+def test_bands_masks_and_counts():
+    att = disc(9, 11)
+    stab = np.where(np.arange(11)[None, :] < 5, StabilityClass.STABLE, StabilityClass.UNSTABLE_FOCUS) * np.ones((9, 1), int)
+    sec = synthetic(att, stability=stab)
+    a, b = sec.axes[0].values, sec.axes[1].values  # alpha -10..30 deg in 9, beta -20..20 deg in 11
+    assert an.band(a, 0.0, 10 * DEG).tolist() == [(0 < v < 10 * DEG) for v in a]
+    assert an.band(a, 0.0, 10 * DEG, closed="both").sum() == 3 and an.band(a, 0.0, 10 * DEG, closed="left").sum() == 2
+    assert an.band(b, hi=8 * DEG, absolute=True, closed="right").tolist() == [abs(v) <= 8 * DEG + 1e-15 for v in b]
+    m = an.axis_band(sec, 1, lo=0.0)
+    assert m.shape == att.shape and np.array_equal(m, np.broadcast_to(b > 0, att.shape))
+    col = an.axis_index_mask(sec, 1, 5)
+    assert col.sum() == 9 and col[:, 5].all()
+    # counts against plain numpy over the same masks
+    assert an.count_attainable(sec, m) == int(np.sum(att & (b > 0)[None, :]))
+    assert an.count_class(sec, StabilityClass.STABLE, an.axis_band(sec, 1, hi=0.0)) == int(np.sum(att[:, :5]))
+    assert np.array_equal(an.unstable_mask(sec), att & (stab != StabilityClass.STABLE))
+    st, n_neg, sp, n_pos = an.stable_by_sign(sec, 1)
+    assert (st, n_neg, sp, n_pos) == (int(att[:, :5].sum()), int(att[:, :5].sum()), 0, int(att[:, 6:].sum()))
+    lo, hi = an.axis_extent_where(sec, 0, att & col)
+    rows = np.flatnonzero(att[:, 5])
+    assert (lo, hi) == (a[rows.min()], a[rows.max()])
+    assert an.smallest_abs(sec, 1, att & an.axis_band(sec, 1, lo=5 * DEG, absolute=True)) == pytest.approx(8 * DEG)
+    assert an.count_status(sec, Status.ATTAINABLE) == int(att.sum())
+    assert an.count_status(sec, Status.CONTROL_SATURATED, an.status_mask(sec, Status.CONTROL_SATURATED)) == int((~att).sum())
+    other = synthetic(att[:, ::-1])
+    assert an.attainable_agreement(sec, other) == int(np.sum(att == att[:, ::-1]))
+    assert an.class_label(-1) == "unattainable" and an.class_label(StabilityClass.SADDLE) == "saddle"
+
+
+def test_unstable_eigenvalues_lists_a_pair_once_and_the_control_extent():
+    ev = np.array([-1.0, 0.2 + 1j, 0.2 - 1j, 0.7, -0.5 + 2j, -0.5 - 2j], dtype=complex)
+    got = an.unstable_eigenvalues(ev)
+    assert got.tolist() == [0.7, 0.2 + 1j]
+    att = disc(9, 11)
+    sec = synthetic(att)
+    u = np.random.default_rng(3).normal(size=att.shape + (3,))
+    sec.data["u"] = u
+    assert an.control_extent(sec, "aileron") == (u[att][:, 1].min(), u[att][:, 1].max())
+    osc = synthetic(att)
+    pair = np.array([0.3 + 1j, 0.3 - 1j, -1, -2, -3])  # an unstable complex pair where beta index > 7
+    calm = np.array([-0.3 + 1j, -0.3 - 1j, -1, -2, 0.5])  # a real instability only elsewhere
+    osc.data["eigenvalues"] = np.where(np.arange(11)[None, :, None] > 7, pair, calm) * np.ones(att.shape + (5,))
+    assert an.count_oscillatory_unstable(osc) == int(att[:, 8:].sum())

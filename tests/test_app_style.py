@@ -56,3 +56,17 @@ def test_plotly_map_and_legend_use_the_table(ab_section_30x24):
     legend = figures.legend_html()
     for st in style.CLASS_STYLE.values():
         assert st.svg() in legend and style.rgb(st.color) in legend
+
+
+def test_every_limiting_variable_has_a_boundary_colour():
+    """The engine groups a limiting variable (analysis.limit_group); the style table colours each
+    group: every state and control of both systems lands on a colour, controls on their own."""
+    from aeset.engine.analysis import limit_group
+    from aeset.engine.equations import SYSTEMS
+
+    for system in SYSTEMS.values():
+        for name in system.states + system.controls:
+            assert style.limit_group(name) == limit_group(name) and limit_group(name) in style.LIMIT_COLORS
+        for c in system.controls:
+            assert limit_group(c) == c
+    assert len({style.LIMIT_COLORS[g] for g in style.LIMIT_COLORS}) == len(style.LIMIT_COLORS)
