@@ -158,15 +158,21 @@ class Explorer:
             self._gone.discard(cid)
             self._connecting.add(cid)
         wire.guard_client(client, client.gui, lambda text: self._rejected(cid, text))
+        session, built = None, False
         try:
             session = Session(self, client)
             session.show(self.default_section, self.default_source, sync_form=True)
-        except Exception:  # noqa: BLE001 - one tab's failure must not take the server down
-            log.exception("could not build the panel for client %s", cid)
-            session = None
+            built = True
+        except Exception as e:  # noqa: BLE001 - one tab's failure must not take the server down
+            with self._sessions_lock:  # viser warns of messages queued "on a closed connection"
+                closed = cid in self._gone or "closed connection" in str(e)
+            if closed:  # the tab went while its panel was built: expected, one line
+                log.info("tab %s closed while its panel was built (%s)", cid, type(e).__name__)
+            else:
+                log.exception("could not build the panel for client %s", cid)
         with self._sessions_lock:
             self._connecting.discard(cid)
-            gone = cid in self._gone or session is None
+            gone = cid in self._gone or not built
             self._gone.discard(cid)
             if not gone:
                 self.sessions[cid] = session  # listed once its first section is shown

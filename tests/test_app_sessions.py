@@ -1,11 +1,12 @@
 """Tabs that come and go leave nothing behind (issue 10, item 2): a real in-process ``Explorer``
 and real websocket clients (app/wsclient.py), half of them closing before their panel and first
 section arrive.  After the cycles the server lists no session, no ``Session`` object is alive,
-and the process's resident memory is back near where it was (a generous explicit tolerance:
+the log holds no traceback, and the process's resident memory is back near where it was (a generous explicit tolerance:
 the leak seen before was 22 sessions left and +630 MB after 50 connections)."""
 from __future__ import annotations
 
 import gc
+import logging
 import threading
 import time
 from pathlib import Path
@@ -53,7 +54,8 @@ def drained(ex: Explorer, deadline_s: float = 300.0) -> None:
         timer.join()  # the memory hand-back the server schedules after the last tab left
 
 
-def test_connect_close_cycles_leave_no_session_and_memory_comes_back(tmp_path):
+def test_connect_close_cycles_leave_no_session_and_memory_comes_back(tmp_path, caplog):
+    caplog.set_level(logging.INFO)
     ex = Explorer(port=free_port(), cache_dir=tmp_path / "cache")
     try:
         one_tab(ex.url, early=False)  # warm: imports, the default section, viser's threads
@@ -70,5 +72,7 @@ def test_connect_close_cycles_leave_no_session_and_memory_comes_back(tmp_path):
         assert alive_sessions() == 0
         grown = rss_mb() - rss0
         assert grown < RSS_TOLERANCE_MB, f"RSS grew {grown:.0f} MB over {CYCLES} connect/close cycles"
+        # a tab gone while its panel was built is one log line, never a traceback
+        assert [r.getMessage() for r in caplog.records if r.exc_info] == []
     finally:
         ex.stop()
