@@ -9,7 +9,7 @@ from aeset.app import scene
 from aeset.app.style import CLASS_STYLE
 from aeset.engine.stability import StabilityClass
 from aeset.engine.status import Status
-from test_app_server import explorer, settle, tab  # noqa: F401  (fixtures: a real server and tab)
+from conftest import settle  # the explorer and tab fixtures are conftest's
 
 
 @pytest.fixture()

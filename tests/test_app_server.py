@@ -14,7 +14,7 @@ from aeset.app import scene
 from aeset.app.chain import point_text
 from aeset.engine.units import DEG
 
-from conftest import free_port, settle  # the explorer and tab fixtures are conftest's too
+from conftest import explorer, free_port, settle, tab  # noqa: F401  (the fixtures are conftest's; re-exported for modules that import them from here)
 
 
 def _plotly_xy(updates):
