@@ -7,7 +7,8 @@ What the tab shows is one chain of levels, each made from the one above it:
     line      a 1-axis Section through that point, or a line preset over its host section
 
 Setting a level clears every level below it (a new section has no point and no line; a new
-point has no line).  Every figure is stored with the ``Identity`` it was made for (which
+point has no line); a live step (``step_section``: the same grid at another condition) keeps
+the point and drops the line.  Every figure is stored with the ``Identity`` it was made for (which
 section, which point, which line, and in words: aircraft, flight condition, point), and
 ``figure(name)`` gives it back only while that identity is still the chain's, so a figure
 can never be shown or exported against another selection.
@@ -89,6 +90,17 @@ class Chain:
         self.point = None
         self.line = None
         self._figures.clear()
+
+    def step_section(self, section: Section, source: str) -> None:
+        """The section at another flight condition or fixed value on the same grid (a live drag
+        step, or its exact section on release): a new generation, so every figure of the old
+        one is stale, and the line is dropped; the point is kept (the same grid index), so a
+        clicked point follows the drag.  The caller makes its figures again."""
+        point = self.point
+        self.set_section(section, source)
+        if point is not None and len(point) == len(section.shape) and \
+                all(0 <= i < n for i, n in zip(point, section.shape)):
+            self.point = point
 
     def clear_section(self, source: str = "") -> None:
         """No section (a line preset whose plane no section preset holds)."""

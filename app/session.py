@@ -25,19 +25,22 @@ from aeset.engine.errors import AesetError, SpecError
 from aeset.engine.lines import compute_line
 from aeset.engine.section import Section
 
-from . import exports, figures, scene
+from . import figures, scene
 from .chain import Chain, condition_text, point_text
 from .choose import Choosing
 from .depth_actions import PointDepth
+from .export_actions import Exporting
 from .flight import FlightView
 from .form import LINE_COUNT, Form, line_spec
 from .jobs import Jobs
+from .live import LivePanel, LiveWorker
+from .live_steps import LiveSteps
 from .panel import CUSTOM, Panel, esc, guarded, user
 from .view import View, ViewOptions
 
 
 
-class Session(Choosing, PointDepth):
+class Session(Choosing, PointDepth, Exporting, LiveSteps):
     def __init__(self, app, client):
         self.app = app
         self.client = client
@@ -53,6 +56,8 @@ class Session(Choosing, PointDepth):
         self.panel = Panel(client.gui, self._aircraft_names(), Form(), atlas_names=atlases.names if atlases else ())
         self.jobs = Jobs(self.lock, name=str(client.client_id), on_progress=self._progress, on_busy=self._busy,
                          on_cancelled=lambda: self.say("cancelled"), on_error=lambda m: self.say(m, error=True))
+        self.live_panel = LivePanel(client.gui)  # the Live folder: sliders, drag -> live steps
+        self.live_worker = LiveWorker(self._live_step, str(client.client_id))
         self._wire()
         self._sync_caveat()
         client.scene.on_click()(lambda event: self.click_ray(event.ray_origin, event.ray_direction))
@@ -169,6 +174,7 @@ class Session(Choosing, PointDepth):
     def close(self) -> None:
         """The tab went away: stop its work (the server drops the session)."""
         self.jobs.stop()
+        self.live_worker.close()
         self.flight.stop()
 
     # -- the section level ---------------------------------------------------------------
@@ -196,6 +202,7 @@ class Session(Choosing, PointDepth):
             self._update_info()
             self.chain.put_figure("stability map", self.chain.identity("section"),
                                   figures.stability_map_figure(section, opts.layer))
+            self._live_attach(section)
             return self.say(f"{source}: {figures.section_title(section)}")
 
     def _show_nothing(self, source: str) -> None:
@@ -206,6 +213,7 @@ class Session(Choosing, PointDepth):
         self._clear_line_panel()
         self.panel.h_info.content = "<small>No section preset holds this line.</small>"
         self.panel.h_legend.content = ""
+        self._live_attach(None)
 
     def _update_info(self) -> None:
         sec = self.section
@@ -375,52 +383,5 @@ class Session(Choosing, PointDepth):
         p = self.panel
         p.h_line_u.visible = p.h_line_ev.visible = False
         p.h_events.content = ""
-
-    # -- export --------------------------------------------------------------------------
-    @guarded
-    def export_h5(self) -> str:
-        sec = self.section
-        if sec is None:
-            raise SpecError("no section to export")
-        name = f"{sec.attrs.get('aircraft', 'section')}-{'x'.join(a.name for a in sec.axes)}.h5"
-        return self._download(name, exports.h5_bytes(sec))
-
-    @guarded
-    def export_curves(self) -> str:
-        """The shown section's boundary curves as CSV (one row a vertex)."""
-        sec = self.section
-        if sec is None:
-            raise SpecError("no section to export")
-        return self._download(f"curves-{self.chain.identity('section').stem()}.csv", exports.curves_csv(sec))
-
-    @guarded
-    def export_line(self, fmt: str) -> str:
-        """The shown line's data as HDF5 (a 1-axis section file) or CSV (one row a point)."""
-        line = self.line
-        if line is None:
-            raise SpecError("no line yet: click a point and draw a line through it")
-        stem = f"line-{self.chain.identity('line').stem()}"
-        if fmt == "h5":
-            return self._download(f"{stem}.h5", exports.h5_bytes(line))
-        if fmt == "csv":
-            return self._download(f"{stem}.csv", exports.line_csv(line))
-        raise SpecError(f"unknown line format {fmt!r}; use h5 or csv")
-
-    @guarded
-    def export_figure(self, which: str, fmt: str) -> str:
-        got = self.chain.figure(which)
-        if got is None:
-            raise SpecError(f"no {which} figure for what is shown now")
-        ident, fig = got
-        stem = which.replace("line: ", "line-").replace(" ", "-")
-        data = exports.figure_bytes(fig, fmt)
-        return self._download(f"{stem}_{ident.stem()}.{fmt}", data)
-
-    def _download(self, name: str, data: bytes) -> str:
-        self.client.send_file_download(name, data, save_immediately=True)
-        self.last_download = (name, len(data))
-        self.last_download_data = data  # what was sent (tests read it back)
-        return self.say(f"sent {name} ({len(data) / 1024:.0f} kB)")
-
 
 __all__ = ["Session", "guarded"]

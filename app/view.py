@@ -72,6 +72,7 @@ class View:
         self._framed: tuple | None = None
         self.level_handles: dict[str, list] = {}  # colouring -> its marker meshes (built on first use)
         self.marker_mode = "merged"  # or "batched" (instanced): see _markers
+        self.title = None
 
     # -- the section ---------------------------------------------------------------------
     def _clear(self) -> None:
@@ -105,45 +106,85 @@ class View:
                 d = {"classes": [], "unattainable": None, "boundary": None, "alternates": None, "faint": None}
                 for m in scene.class_markers(section, lay, k):
                     d["classes"].append(self._markers(f"/aeset/L{k}/{m.key}", m, r))
-                pts = scene.unattainable_points(section, lay, k)
-                if len(pts):
-                    d["unattainable"] = sc.add_point_cloud(
-                        f"/aeset/L{k}/unattainable", pts.astype(np.float32), UNATTAINABLE.color,
-                        point_size=0.5 * r, point_shape="circle", point_shading="flat", visible=False)
-                alt = scene.alternate_points(section, lay, k)
-                if len(alt):  # another equilibrium found here: a black square around the marker
-                    d["alternates"] = sc.add_point_cloud(
-                        f"/aeset/L{k}/alternates", (alt + [0.0, 0.0, -0.01]).astype(np.float32), LINE_COLOR,
-                        point_size=2.3 * r, point_shape="square", point_shading="flat")
-                pts, cols, _ = scene.boundary_points(section, lay, k)
-                if len(pts):
-                    pts = pts.copy()
-                    pts[:, 2] -= 0.02
-                    d["boundary"] = sc.add_point_cloud(
-                        f"/aeset/L{k}/boundary", pts.astype(np.float32), cols, point_size=1.15 * r,
-                        point_shape="rounded", point_shading="flat", visible=False)
+                self._add_dots(section, k, d)
                 self.layers.append(d)
-            for kind, segs in scene.curve_segments(section, lay):
-                color, width, _ = CURVE_STYLE[kind]
-                self.boundaries.append(sc.add_line_segments(f"/aeset/curves/{kind}", segs, color, thickness=width,
-                                                            thickness_units="screen", visible=options.curves))
-            for kind, group, v, f in scene.surface_meshes(section, lay):
-                color = CURVE_STYLE[kind][0] if group is None else LIMIT_COLORS.get(group, UNATTAINABLE.color)
-                self.boundaries.append(sc.add_mesh_simple(
-                    f"/aeset/surfaces/{kind}" + (f"/{group}" if group else ""), v, f, color=scene_mesh_color(color),
-                    opacity=SURFACE_OPACITY, side="double", flat_shading=False, cast_shadow=False,
-                    receive_shadow=False, visible=options.curves))
+            self._add_boundaries(section, lay, options)
             labels, segs = scene.axis_ticks(section, lay)
             self.static.append(sc.add_line_segments("/aeset/frame", segs, FRAME_COLOR, thickness=1.0,
                                                     thickness_units="screen"))
             for n_, (text, pos, anchor) in enumerate(labels):
                 self.static.append(sc.add_label(f"/aeset/label{n_}", text, position=tuple(pos), anchor=anchor,
                                                 font_screen_scale=0.9))
+            self.title = None
             if title:
-                self.static.append(sc.add_label("/aeset/title", title, position=scene.title_position(lay),
-                                                anchor="bottom-center", font_screen_scale=1.05))
+                self.title = sc.add_label("/aeset/title", title, position=scene.title_position(lay),
+                                          anchor="bottom-center", font_screen_scale=1.05)
+                self.static.append(self.title)
         self.apply_options(options)
         self.frame()
+
+    def _add_dots(self, section: Section, k: int, d: dict) -> None:
+        """Layer ``k``'s unattainable, alternate and limit-boundary dots as new handles in ``d``."""
+        sc, lay = self.client.scene, self.layout
+        r = lay.marker_radius
+        pts = scene.unattainable_points(section, lay, k)
+        if len(pts):
+            d["unattainable"] = sc.add_point_cloud(
+                f"/aeset/L{k}/unattainable", pts.astype(np.float32), UNATTAINABLE.color,
+                point_size=0.5 * r, point_shape="circle", point_shading="flat", visible=False)
+        alt = scene.alternate_points(section, lay, k)
+        if len(alt):  # another equilibrium found here: a black square around the marker
+            d["alternates"] = sc.add_point_cloud(
+                f"/aeset/L{k}/alternates", (alt + [0.0, 0.0, -0.01]).astype(np.float32), LINE_COLOR,
+                point_size=2.3 * r, point_shape="square", point_shading="flat")
+        pts, cols, _ = scene.boundary_points(section, lay, k)
+        if len(pts):
+            pts = pts.copy()
+            pts[:, 2] -= 0.02
+            d["boundary"] = sc.add_point_cloud(
+                f"/aeset/L{k}/boundary", pts.astype(np.float32), cols, point_size=1.15 * r,
+                point_shape="rounded", point_shading="flat", visible=False)
+
+    def _add_boundaries(self, section: Section, lay, options: ViewOptions) -> None:
+        """The section's boundary curves (or a stack's surfaces) as new handles."""
+        sc = self.client.scene
+        for kind, segs in scene.curve_segments(section, lay):
+            color, width, _ = CURVE_STYLE[kind]
+            self.boundaries.append(sc.add_line_segments(f"/aeset/curves/{kind}", segs, color, thickness=width,
+                                                        thickness_units="screen", visible=options.curves))
+        for kind, group, v, f in scene.surface_meshes(section, lay):
+            color = CURVE_STYLE[kind][0] if group is None else LIMIT_COLORS.get(group, UNATTAINABLE.color)
+            self.boundaries.append(sc.add_mesh_simple(
+                f"/aeset/surfaces/{kind}" + (f"/{group}" if group else ""), v, f, color=scene_mesh_color(color),
+                opacity=SURFACE_OPACITY, side="double", flat_shading=False, cast_shadow=False,
+                receive_shadow=False, visible=options.curves))
+
+    def update_markers(self, section: Section, title: str = "") -> bool:
+        """Show ``section``, a section on the grid already shown (a live step), in place: every
+        marker stays where it is and takes its new class (shape and colour); the unattainable,
+        alternate and limit-boundary dots, the curves and the title follow; the frame, ticks,
+        labels, camera and the pick ring stay.  False (nothing changed) if the grid differs."""
+        if self.section is None or self.layout is None or tuple(section.shape) != tuple(self.section.shape):
+            return False
+        from .live_scene import refill_layer
+
+        self.section = section
+        for hs in self.level_handles.values():  # level colourings are rebuilt on use
+            for _, h in hs:
+                h.remove()
+        self.level_handles = {}
+        with self.client.atomic():
+            for k, d in enumerate(self.layers):
+                refill_layer(self, d, section, k)
+                d["faint_key"] = None  # a stack's faint dots are refilled by apply_options
+            for h in self.boundaries:
+                h.remove()
+            self.boundaries = []
+            self._add_boundaries(section, self.layout, self.options)
+            if title and getattr(self, "title", None) is not None:
+                self.title.text = title
+        self.apply_options(self.options)
+        return True
 
     def _levels(self, variable: str) -> list:
         """The markers coloured by a level variable (one disc mesh per level and layer), built once."""

@@ -1,0 +1,228 @@
+"""Live sections: drag a flight condition or a fixed value and the attainable set follows.
+
+The Live folder has one slider per quantity the shown section was computed at (``controls``):
+Mach and altitude (unless an axis), x_cg, the engine rotor's momentum (aircraft that have one)
+and each fixed maneuver parameter.  Dragging one:
+
+- each slider message sets the tab's target (``Session.live_set``) and wakes the tab's one
+  ``LiveWorker``; a message that arrives while a step computes replaces the target, so
+  intermediate values are skipped and work never queues (latest value wins);
+- a step is the section at the target, warm-started from the section shown
+  (``compute(..., warm_start=shown, multistart=False, boundaries=False)``), applied through the
+  state chain (``Chain.step_section``: a new generation, the clicked point kept) and drawn in
+  place (``View.update_markers``: markers keep their positions and change class);
+- once no newer target is waiting (the user let go, or paused), the exact section at the
+  target follows: from the memory or disk cache, else computed with the coarse multi-start and
+  boundary curves (the cold compute's set, ``aeset.engine.warm``), shown, and stored in the
+  cache.  A new target cancels it.
+
+A step belongs to the section it was warm-started from: if the chain has moved on when it ends
+(a preset, Compute, an atlas step), it is dropped.
+"""
+from __future__ import annotations
+
+import logging
+import math
+import threading
+from dataclasses import dataclass, replace
+
+from aeset.engine.compute import SectionSpec
+from aeset.engine.validity import ALTITUDE_MAX, bounds
+
+from .form import DEFAULT_RANGES, factor
+
+log = logging.getLogger("aeset.app")
+FOLDER_ORDER = 25  # after View, before Line
+
+
+@dataclass(frozen=True)
+class Control:
+    """One slider: ``key`` 'mach', 'altitude', 'x_cg', 'h_x' or 'fixed:NAME'; range, step and
+    value in display units (deg, deg/s, m, Mach, fraction of cbar, kg m^2/s)."""
+
+    key: str
+    label: str
+    lo: float
+    hi: float
+    step: float
+    value: float
+
+
+def _nice_step(span: float, parts: int = 100) -> float:
+    raw = span / parts
+    mag = 10 ** math.floor(math.log10(raw))
+    return next(m * mag for m in (1, 2, 5, 10) if m * mag >= raw * (1 - 1e-9))
+
+
+def _control(key, label, lo, hi, step, value) -> Control:
+    lo, hi = min(lo, value), max(hi, value)
+    return Control(key, label, float(lo), float(hi), float(step), float(value))
+
+
+def controls(spec: SectionSpec, aircraft) -> list[Control]:
+    """The sliders for a section computed from ``spec`` (2-D sections; none for lines, stacks)."""
+    if len(spec.axes) != 2:
+        return []
+    on_axes = {a.name for a in spec.axes}
+    out = []
+    if "mach" not in on_axes and not (spec.system == "full" and "V" in spec.constraints):
+        lo, hi = aircraft.mach_range
+        out.append(_control("mach", "Mach", max(lo, 0.05), min(hi, 0.95), 0.01, spec.mach))
+    if "altitude" not in on_axes:
+        out.append(_control("altitude", "Altitude (m)", 0.0, min(ALTITUDE_MAX, 15000.0), 100.0, spec.altitude))
+    ref = aircraft.x_cg_ref
+    x_cg = spec.x_cg if spec.x_cg is not None else aircraft.x_cg
+    out.append(_control("x_cg", "x_cg (cbar)", max(0.05, ref - 0.15), min(0.95, ref + 0.15), 0.005, x_cg))
+    if aircraft.h_x:
+        h = abs(aircraft.h_x)
+        out.append(_control("h_x", "Rotor h_x (kg m²/s)", 0.0, 2 * h, _nice_step(2 * h),
+                            spec.h_x if spec.h_x is not None else aircraft.h_x))
+    for name, v in spec.fixed:
+        f = factor(name)
+        lo, hi = DEFAULT_RANGES.get(name, (v * f - 1.0, v * f + 1.0))
+        b = bounds(aircraft, name)
+        if b is not None:
+            lo, hi = max(lo, b[0] * f), min(hi, b[1] * f)
+        unit = {"omega_v": "deg/s", "turn_rate": "deg/s"}.get(name, "deg" if f != 1.0 else "")
+        out.append(_control(f"fixed:{name}", f"{name} ({unit})" if unit else name, lo, hi, _nice_step(hi - lo),
+                            v * f))
+    return out
+
+
+def live_spec(base: SectionSpec, values: dict[str, float]) -> SectionSpec:
+    """``base`` at the slider values ``values`` (display units, by ``Control.key``).  The title
+    is dropped: a preset's title names the condition it was made at."""
+    fixed = dict(base.fixed)
+    changes: dict = {"title": ""}
+    for key, v in values.items():
+        if key.startswith("fixed:"):
+            name = key[6:]
+            fixed[name] = float(v) / factor(name)
+        elif key in ("mach", "altitude", "x_cg", "h_x"):
+            changes[key] = float(v)
+        else:
+            raise KeyError(key)
+    return replace(base, fixed=tuple(sorted(fixed.items())), **changes)
+
+
+def describe(values: dict[str, float], key: str | None = None) -> str:
+    """'mach 0.43' for the slider ``key`` (or every value)."""
+    keys = [key] if key is not None else list(values)
+    return ", ".join(f"{k.removeprefix('fixed:')} {values[k]:.6g}" for k in keys if k in values)
+
+
+class LiveWorker:
+    """One thread per tab: ``request(target)`` replaces the pending target (latest wins);
+    ``step(target, final)`` runs for it, then (if nothing newer waits) the final step."""
+
+    def __init__(self, step, name: str):
+        self._step = step
+        self._cond = threading.Condition()
+        self._pending = None
+        self._closed = False
+        self.cancel_final = threading.Event()  # set by a new target: the final step gives up
+        self._thread = threading.Thread(target=self._run, name=f"aeset-live-{name}", daemon=True)
+        self._started = False
+        self.steps = self.finals = 0  # steps and final steps run (tests, bench)
+        self.idle = threading.Event()
+        self.idle.set()
+
+    def request(self, target) -> None:
+        with self._cond:
+            self._pending = target
+            self.cancel_final.set()
+            self.idle.clear()
+            if not self._started:
+                self._started = True
+                self._thread.start()
+            self._cond.notify()
+
+    def drop(self) -> None:
+        """Forget a waiting target (another selection was shown)."""
+        with self._cond:
+            self._pending = None
+            self.cancel_final.set()
+
+    def close(self) -> None:
+        with self._cond:
+            self._closed = True
+            self._pending = None
+            self.cancel_final.set()
+            self._cond.notify()
+
+    def wait_idle(self, timeout: float = 30.0) -> bool:
+        return self.idle.wait(timeout)
+
+    def _take(self, block: bool):
+        with self._cond:
+            while block and self._pending is None and not self._closed:
+                self.idle.set()
+                self._cond.wait()
+            if self._closed:
+                return None
+            target, self._pending = self._pending, None
+            if target is not None:
+                self.cancel_final.clear()
+            return target
+
+    def _run(self) -> None:
+        while True:
+            target = self._take(block=True)
+            if target is None:
+                return
+            while target is not None:
+                self._safe(target, False)
+                newer = self._take(block=False)
+                if newer is None and not self._closed:
+                    self._safe(target, True)
+                    newer = self._take(block=False)
+                target = newer
+
+    def _safe(self, target, final: bool) -> None:
+        try:
+            self._step(target, final)
+        except Exception:  # noqa: BLE001 - the session reports its own errors; never kill the thread
+            log.exception("live step failed")
+        if final:
+            self.finals += 1
+        else:
+            self.steps += 1
+
+
+class LivePanel:
+    """The Live folder: one slider per ``Control`` of the shown section."""
+
+    def __init__(self, gui):
+        self.gui = gui
+        self.folder = gui.add_folder("Live", order=FOLDER_ORDER)
+        with self.folder:
+            self.h_note = gui.add_html("")
+        self.sliders: dict[str, object] = {}
+        self._key: tuple = ()
+
+    def set_controls(self, items: list[Control], on_change) -> None:
+        """Sliders for ``items`` (rebuilt only when their set or ranges change; else moved to the
+        values); ``on_change(key, value)`` runs on a user's move."""
+        from .panel import user
+
+        key = tuple((c.key, c.lo, c.hi, c.step) for c in items)
+        if key == self._key:
+            for c in items:
+                h = self.sliders[c.key]
+                if abs(float(h.value) - c.value) > 1e-12:
+                    h.value = c.value
+            return
+        for h in self.sliders.values():
+            h.remove()
+        self.sliders, self._key = {}, key
+        with self.folder:
+            for c in items:
+                h = self.gui.add_slider(c.label, c.lo, c.hi, c.step, c.value,
+                                        hint=f"drag: the section follows; let go: the exact section")
+                h.on_update(user(lambda e, k=c.key, h=h: on_change(k, float(h.value))))
+                self.sliders[c.key] = h
+        self.h_note.content = ("" if items else
+                               "<small>Live sliders need a 2-D section computed from a spec.</small>")
+
+
+__all__ = ["Control", "LivePanel", "LiveWorker", "controls", "describe", "live_spec"]

@@ -1,0 +1,114 @@
+"""The live part of a tab's controller: slider moves -> warm-started steps -> the state chain.
+
+``LiveSteps`` is the part of ``Session`` that the Live folder drives (``app/live.py`` says
+what a drag does).  ``live_set`` runs on viser's callback threads and only records the target;
+``_live_step`` runs in the tab's ``LiveWorker`` thread, computes outside the lock and applies
+under it, through ``Chain.step_section``, only while the chain still shows the section the
+step was warm-started from.
+"""
+from __future__ import annotations
+
+import math
+import threading
+
+from aeset.engine.compute import Cancelled, SectionSpec, compute, resolve_aircraft
+from aeset.engine.errors import AesetError, SpecError
+
+from . import figures
+from .form import Form
+from .live import controls, describe, live_spec
+from .panel import CUSTOM, guarded
+
+
+class LiveSteps:
+    live_base: SectionSpec | None = None  # the spec the sliders vary (the shown selection's)
+    live_values: dict = {}  # slider key -> display value
+
+    def _live_attach(self, section) -> None:
+        """A section shown by a selection (not a live step): its sliders; no live target left."""
+        self.live_worker.drop()
+        base, items = None, []
+        spec = section.attrs.get("spec") if section is not None else None
+        if isinstance(spec, dict) and len(section.shape) == 2:
+            try:
+                base = SectionSpec.from_dict(spec)
+                items = controls(base, resolve_aircraft(base, self.app.data_dirs))
+            except AesetError:
+                base, items = None, []
+        self.live_base = base if items else None
+        self.live_values = {c.key: c.value for c in items}
+        self.live_panel.set_controls(items, self.live_set)
+
+    @guarded
+    def live_set(self, key: str, value: float) -> str:
+        """A live slider moved to ``value`` (display units): the section follows (``app/live.py``)."""
+        with self.lock:
+            if self.live_base is None or key not in self.live_values:
+                raise SpecError(f"no live slider {key!r} for the section shown")
+            if not math.isfinite(value):
+                raise SpecError(f"{key}: the value must be finite")
+            self.live_values[key] = float(value)
+            self.jobs.stop()  # whatever was computing belongs to an older choice
+            self.live_worker.request((dict(self.live_values), key))
+            return self.message
+
+    def live_wait(self, timeout: float = 30.0) -> bool:
+        """Until the drag's last target has its exact section (or failed): tests, bench."""
+        return self.live_worker.wait_idle(timeout)
+
+    def _live_step(self, target, final: bool) -> None:
+        values, key = target
+        with self.lock:
+            shown, needs, base = self.chain.section, self.chain.identity("section"), self.live_base
+        if base is None or shown is None:
+            return
+        spec = live_spec(base, values)
+        app, cancel = self.app, self.live_worker.cancel_final
+        hit = False
+        try:
+            if final:
+                sec = app.lookup(spec)
+                hit = sec is not None
+                if sec is None:  # the exact set: multi-start and boundary curves, as a cold compute
+                    sec = app.limited(lambda: compute(spec, extra_dirs=app.data_dirs, warm_start=shown,
+                                                      cancel=cancel), cancel)
+            else:
+                sec = app.limited(lambda: compute(spec, extra_dirs=app.data_dirs, warm_start=shown,
+                                                  multistart=False, boundaries=False))
+        except Cancelled:
+            return
+        except AesetError as e:
+            with self.lock:
+                if self.chain.current(needs):
+                    self.say(f"{describe(values, key)}: {str(e).splitlines()[0]}", error=True)
+            return
+        with self.lock:
+            if not self.chain.current(needs):  # another selection was shown meanwhile
+                return
+            self._show_step(sec, spec, values, key, final, hit)
+        if final and not hit:
+            app._remember(spec, sec)
+            threading.Thread(target=app.cache.store, args=(spec, sec), daemon=True).start()
+
+    def _show_step(self, sec, spec, values, key, final: bool, hit: bool) -> str:
+        """Under the lock: the step's section in the chain, the scene (in place) and the panel."""
+        word = "exact" if final else "live"
+        self.chain.step_section(sec, f"{word} {describe(values, key)}")
+        if not self.view.update_markers(sec, figures.scene_title(sec)):
+            raise SpecError("a live step must keep the grid")  # cannot happen: the base spec's grid
+        self._clear_line_panel()
+        point = self.chain.point
+        if point is not None:
+            self.click_point(*point)  # its table, spectrum and depth at the new condition
+        self._update_info()
+        if final:
+            self.chain.put_figure("stability map", self.chain.identity("section"),
+                                  figures.stability_map_figure(sec, 0))
+            self._write_form(Form.from_spec(spec))  # the Section folder names what is shown
+            self.panel.set_preset(CUSTOM)
+        n = int(sec.attainable.sum())
+        return self.say(f"{word} {describe(values, key)}: {n} of {sec.attainable.size} attainable"
+                        + (" (cached)" if hit else ""))
+
+
+__all__ = ["LiveSteps"]
