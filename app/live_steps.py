@@ -14,7 +14,7 @@ import threading
 from aeset.engine.compute import Cancelled, SectionSpec, compute, resolve_aircraft
 from aeset.engine.errors import AesetError, SpecError
 
-from . import figures
+from . import figures, live_figures
 from .form import Form
 from .live import controls, describe, live_spec
 from .panel import CUSTOM, guarded
@@ -90,6 +90,20 @@ class LiveSteps:
             app._remember(spec, sec)
             threading.Thread(target=app.cache.store, args=(spec, sec), daemon=True).start()
 
+    def _live_point(self, sec, idx) -> None:
+        """The clicked point during a drag: its table and spectrum at the step (the spectrum
+        refilled, ``live_figures``); modes, flight figures and levels wait for the exact section."""
+        p = self.panel
+        p.h_point.content = figures.point_html(sec, idx)
+        attainable = bool(sec.attainable[idx])
+        if attainable:
+            if getattr(self, "_spectrum_base", None) is None:
+                self._spectrum_base = live_figures.spectrum_base()
+            live_figures.show_spectrum(p.h_spectrum, self._spectrum_base, sec["eigenvalues"][idx],
+                                       "Eigenvalues at the point", self.chain.identity("point").label())
+        p.h_spectrum.visible = attainable
+        p.h_depth.content = "<small>Modes, flight figures and levels: when you let go.</small>" if attainable else ""
+
     def _show_step(self, sec, spec, values, key, final: bool, hit: bool) -> str:
         """Under the lock: the step's section in the chain, the scene (in place) and the panel."""
         word = "exact" if final else "live"
@@ -98,8 +112,10 @@ class LiveSteps:
             raise SpecError("a live step must keep the grid")  # cannot happen: the base spec's grid
         self._clear_line_panel()
         point = self.chain.point
-        if point is not None:
+        if point is not None and final:
             self.click_point(*point)  # its table, spectrum and depth at the new condition
+        elif point is not None:
+            self._live_point(sec, point)
         self._update_info()
         if final:
             self.chain.put_figure("stability map", self.chain.identity("section"),

@@ -1,0 +1,172 @@
+"""Benchmark: live sections in a real browser.  Headless system Chromium (software WebGL) on the
+explorer, the 40 x 40 reduced f16-sl alpha x beta section (Omega_V = 0, H 5 km, M 0.4), the
+Live folder's Mach slider dragged with the real mouse (down on the thumb, moves along the
+track, up), a few drags back and forth.  The page itself records, on its own clock:
+
+- slider events: each value the slider's thumb takes (its aria-valuenow), with the time;
+- frames: each status line 'live mach V: ...' or 'exact mach V: ...' the server sends after a
+  step's scene update, with the time of the animation frame after it appeared (the scene
+  messages arrive before it on the same websocket, so that frame shows the new markers).
+
+It prints, per drag and over all: updates per second during the drag (live frames between
+mouse down and up per second), the latency from the slider event that set a value to the
+frame showing its section (median, p90), and release (mouse up) -> the frame of the exact
+section at the final value; the server's errors (none expected).  Aims (issue 18): >= 10
+updates/s, <= 150 ms release -> final frame.  The last line is JSON.
+
+    .venv/bin/python bench/app_live.py [--drags 4] [--steps 40]
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import logging
+import os
+import statistics
+import sys
+import tempfile
+import time
+
+from aeset.app.serve import DEFAULT_SPEC
+from aeset.app.studio import Studio
+
+AIM_RATE, AIM_RELEASE = 10.0, 0.150
+RECORDER = r"""() => {
+  const rec = window.__live = {slider: [], frames: [], down: [], up: []};
+  addEventListener('mousedown', e => rec.down.push(e.timeStamp), true);
+  addEventListener('mouseup', e => rec.up.push(e.timeStamp), true);
+  const seen = new Set();
+  new MutationObserver(muts => {
+    const t = performance.now();
+    for (const m of muts) {
+      const el = m.target.nodeType === 1 ? m.target : m.target.parentElement;
+      if (!el) continue;
+      const g = /(live|exact) mach ([0-9.]+):/.exec(el.textContent || '');
+      if (!g || el.textContent.length > 400) continue;
+      const key = g[0] + (el.textContent.includes('(cached)') ? 'c' : '');
+      if (seen.has(key + rec.up.length)) continue;
+      seen.add(key + rec.up.length);
+      requestAnimationFrame(() => requestAnimationFrame(tf => rec.frames.push(
+        {kind: g[1], value: parseFloat(g[2]), dom: t, frame: tf})));
+    }
+  }).observe(document.body, {subtree: true, childList: true, characterData: true});
+  window.__watchThumb = (id) => {
+    const thumb = document.getElementById(id).querySelector('[role=slider]');
+    const push = () => rec.slider.push({value: parseFloat(thumb.getAttribute('aria-valuenow')), t: performance.now()});
+    new MutationObserver(push).observe(thumb, {attributes: true, attributeFilter: ['aria-valuenow']});
+  };
+}"""
+
+
+class Errors(logging.Handler):
+    def __init__(self):
+        super().__init__(logging.ERROR)
+        self.records = []
+
+    def emit(self, record):
+        self.records.append(self.format(record))
+
+
+def track(page, uuid):
+    box = page.locator(f"[id='{uuid}']").bounding_box()
+    return box["x"], box["y"] + box["height"] / 2, box["width"]
+
+
+def drag(page, uuid, lo, hi, v0, v1, steps, pause):
+    """Mouse down on the thumb at v0, ``steps`` moves to v1, mouse up."""
+    x, y, w = track(page, uuid)
+    px = lambda v: x + (v - lo) / (hi - lo) * w  # noqa: E731
+    page.mouse.move(px(v0), y)
+    page.mouse.down()
+    for i in range(1, steps + 1):
+        page.mouse.move(px(v0 + (v1 - v0) * i / steps), y)
+        time.sleep(pause)
+    page.mouse.up()
+
+
+def pct(xs, q):
+    xs = sorted(xs)
+    return xs[min(len(xs) - 1, int(q * len(xs)))] if xs else float("nan")
+
+
+def analyse(rec, n_before):
+    """Per drag (the n-th mouse up after n_before): rate, latencies, release -> final."""
+    out = []
+    slider = rec["slider"]
+    for d, (t_down, t_up) in enumerate(zip(rec["down"][n_before:], rec["up"][n_before:])):
+        live = [f for f in rec["frames"] if f["kind"] == "live" and t_down <= f["frame"] <= t_up + 1e3]
+        during = [f for f in live if f["frame"] <= t_up]
+        lat = []
+        for f in live:
+            first = [s["t"] for s in slider if abs(s["value"] - f["value"]) < 1e-9 and t_down - 50 <= s["t"] <= f["dom"]]
+            if first:
+                lat.append(f["frame"] - first[0])
+        final_value = [s["value"] for s in slider if s["t"] <= t_up + 100][-1]
+        exact = [f for f in rec["frames"] if f["kind"] == "exact" and abs(f["value"] - final_value) < 1e-9
+                 and f["frame"] >= t_up]
+        out.append({"drag": d, "seconds": (t_up - t_down) / 1e3, "updates": len(during),
+                    "updates_per_s": len(during) / max((t_up - t_down) / 1e3, 1e-9),
+                    "latency_median_ms": statistics.median(lat) if lat else float("nan"),
+                    "latency_p90_ms": pct(lat, 0.9), "final_value": final_value,
+                    "release_to_final_ms": (exact[0]["frame"] - t_up) if exact else float("nan")})
+    return out
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--drags", type=int, default=4)
+    ap.add_argument("--steps", type=int, default=40, help="mouse moves per drag")
+    ap.add_argument("--pause", type=float, default=0.025, help="seconds between moves")
+    args = ap.parse_args(argv)
+    errors = Errors()
+    logging.getLogger("aeset.app").addHandler(errors)
+    load = os.getloadavg()[0]
+    with tempfile.TemporaryDirectory() as cache, Studio(cache_dir=cache) as st:
+        tab = st.open_tab()
+        tab.wait_rendered(60)
+        tab.show_spec(DEFAULT_SPEC, 120)
+        tab.wait_rendered(60)
+        s = tab.session
+        page = tab.page
+        page.evaluate(RECORDER)
+        h = s.live_panel.sliders["mach"]
+        uuid = h._impl.uuid
+        page.locator(f"[id='{uuid}']").scroll_into_view_if_needed()
+        page.evaluate("id => window.__watchThumb(id)", uuid)
+        lo, hi = float(h.min), float(h.max)
+        ends = [0.40, 0.55, 0.30, 0.50, 0.35, 0.58]
+        for d in range(args.drags):
+            v0, v1 = ends[d % len(ends)], ends[(d + 1) % len(ends)]
+            drag(page, uuid, lo, hi, v0, v1, args.steps, args.pause)
+            s.live_wait(60)
+            time.sleep(0.5)  # the last frames reach the page
+        rec = page.evaluate("() => window.__live")
+        rows = analyse(rec, 0)
+        session_error = s.message if s.error else ""
+        steps, finals = s.live_worker.steps, s.live_worker.finals
+        tab.close()
+    print(f"40 x 40 reduced f16-sl, Mach slider {lo:g}..{hi:g}; {args.drags} drags of {args.steps} moves every "
+          f"{args.pause * 1e3:.0f} ms; load average {load:.2f} on {os.cpu_count()} cores")
+    print("drag  seconds  updates  updates/s  latency_med_ms  latency_p90_ms  final_mach  release->final_ms")
+    for r in rows:
+        print(f"{r['drag']:4d} {r['seconds']:8.2f} {r['updates']:8d} {r['updates_per_s']:10.1f} "
+              f"{r['latency_median_ms']:15.0f} {r['latency_p90_ms']:15.0f} {r['final_value']:11.2f} "
+              f"{r['release_to_final_ms']:18.0f}")
+    rate = sum(r["updates"] for r in rows) / sum(r["seconds"] for r in rows)
+    rel = [r["release_to_final_ms"] for r in rows]
+    lat = [r["latency_median_ms"] for r in rows]
+    print(f"updates/s {rate:.1f} (aim >= {AIM_RATE:g}, ratio {rate / AIM_RATE:.2f}); release -> final frame median "
+          f"{statistics.median(rel):.0f} ms (aim <= {AIM_RELEASE * 1e3:.0f}, ratio {statistics.median(rel) / 1e3 / AIM_RELEASE:.2f}); "
+          f"slider -> frame median {statistics.median(lat):.0f} ms; server steps {steps}, exact {finals}; "
+          f"server errors {len(errors.records) + bool(session_error)}")
+    for e in errors.records[:5]:
+        print("server error:", e.splitlines()[0])
+    if session_error:
+        print("session error:", session_error)
+    print(json.dumps({"drags": rows, "updates_per_s": round(rate, 2), "release_to_final_ms_median": round(statistics.median(rel), 1),
+                      "server_errors": len(errors.records) + bool(session_error), "live_steps": steps, "exact_steps": finals}))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
