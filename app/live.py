@@ -194,7 +194,7 @@ class LivePanel:
 
     def __init__(self, gui):
         self.gui = gui
-        self.folder = gui.add_folder("Live", order=FOLDER_ORDER)
+        self.folder = gui.add_folder("Live", order=FOLDER_ORDER, expand_by_default=False)
         with self.folder:
             self.h_note = gui.add_html("")
         self.sliders: dict[str, object] = {}

@@ -53,11 +53,52 @@ def refill_layer(view, d: dict, section, k: int) -> None:
     for h in old.values():  # a class no point has any more
         h.remove()
     d["classes"] = kept
-    for key in ("unattainable", "alternates", "boundary"):
-        if d.get(key) is not None:
-            d[key].remove()
-            d[key] = None
-    view._add_dots(section, k, d)
+    fresh = {"classes": [], "unattainable": None, "alternates": None, "boundary": None}
+    old_dots = {key: d.get(key) for key in ("unattainable", "alternates", "boundary")}
+    for key in old_dots:
+        d[key] = None
+    new_dots = _dots(section, lay, k)
+    for key, h in old_dots.items():
+        pts, cols = new_dots[key]
+        if h is not None and len(pts):  # the same cloud, its points moved in place
+            h.colors = cols
+            h.points = pts
+            d[key] = h
+        elif h is not None:
+            h.remove()
+    if any(d[key] is None and len(new_dots[key][0]) for key in old_dots):
+        view._add_dots(section, k, fresh)  # clouds that were empty before
+        for key in old_dots:
+            if d[key] is None:
+                d[key] = fresh[key]
+            elif fresh[key] is not None:
+                fresh[key].remove()
+    keep_programs(view)
+
+
+def _dots(section, lay, k) -> dict:
+    """The positions (float32) and colours of layer ``k``'s dots, as ``View._add_dots`` draws them."""
+    from .style import LINE_COLOR, UNATTAINABLE
+
+    unatt = scene.unattainable_points(section, lay, k).astype(np.float32)
+    alt = scene.alternate_points(section, lay, k)
+    bnd, cols, _ = scene.boundary_points(section, lay, k)
+    bnd = bnd.copy()
+    bnd[:, 2] -= 0.02
+    return {"unattainable": (unatt, np.asarray(UNATTAINABLE.color, np.uint8)),
+            "alternates": ((alt + [0.0, 0.0, -0.01]).astype(np.float32), np.asarray(LINE_COLOR, np.uint8)),
+            "boundary": (bnd.astype(np.float32), cols)}
+
+
+def keep_programs(view) -> None:
+    """A degenerate, never-changed mesh with the class meshes' material: while it exists the
+    browser keeps their shader program, so a refilled mesh does not make it compile it again
+    (in software WebGL a compile costs more than the rest of a step)."""
+    if getattr(view, "_keeper", None) is not None:
+        return
+    view._keeper = view.client.scene.add_mesh_simple(
+        "/aeset/keep_program", np.zeros((3, 3), np.float32), np.array([[0, 1, 2]], np.uint32), color=(0, 0, 0),
+        side="double", flat_shading=True, cast_shadow=False, receive_shadow=False)
 
 
 __all__ = ["refill_layer", "refill", "merged_geometry"]

@@ -17,16 +17,19 @@ from aeset.engine.errors import AesetError, SpecError
 from . import figures, live_figures
 from .form import Form
 from .live import controls, describe, live_spec
+from .live_scene import keep_programs
 from .panel import CUSTOM, guarded
 
 
 class LiveSteps:
     live_base: SectionSpec | None = None  # the spec the sliders vary (the shown selection's)
     live_values: dict = {}  # slider key -> display value
+    live_token = 0  # bumped by every selection shown: a drag's target carries the one it was made for
 
     def _live_attach(self, section) -> None:
         """A section shown by a selection (not a live step): its sliders; no live target left."""
         self.live_worker.drop()
+        self.live_token += 1  # a target of the old sliders is stale
         base, items = None, []
         spec = section.attrs.get("spec") if section is not None else None
         if isinstance(spec, dict) and len(section.shape) == 2:
@@ -38,6 +41,8 @@ class LiveSteps:
         self.live_base = base if items else None
         self.live_values = {c.key: c.value for c in items}
         self.live_panel.set_controls(items, self.live_set)
+        if items and self.view.layout is not None:
+            keep_programs(self.view)
 
     @guarded
     def live_set(self, key: str, value: float) -> str:
@@ -49,7 +54,7 @@ class LiveSteps:
                 raise SpecError(f"{key}: the value must be finite")
             self.live_values[key] = float(value)
             self.jobs.stop()  # whatever was computing belongs to an older choice
-            self.live_worker.request((dict(self.live_values), key))
+            self.live_worker.request((dict(self.live_values), key, self.live_token))
             return self.message
 
     def live_wait(self, timeout: float = 30.0) -> bool:
@@ -57,11 +62,11 @@ class LiveSteps:
         return self.live_worker.wait_idle(timeout)
 
     def _live_step(self, target, final: bool) -> None:
-        values, key = target
+        values, key, token = target
         with self.lock:
             shown, needs, base = self.chain.section, self.chain.identity("section"), self.live_base
-        if base is None or shown is None:
-            return
+            if token != self.live_token or base is None or shown is None:  # sliders of another selection
+                return
         spec = live_spec(base, values)
         app, cancel = self.app, self.live_worker.cancel_final
         hit = False
@@ -79,11 +84,11 @@ class LiveSteps:
             return
         except AesetError as e:
             with self.lock:
-                if self.chain.current(needs):
+                if token == self.live_token and self.chain.current(needs):
                     self.say(f"{describe(values, key)}: {str(e).splitlines()[0]}", error=True)
             return
         with self.lock:
-            if not self.chain.current(needs):  # another selection was shown meanwhile
+            if token != self.live_token or not self.chain.current(needs):  # another selection meanwhile
                 return
             self._show_step(sec, spec, values, key, final, hit)
         if final and not hit:
@@ -108,7 +113,7 @@ class LiveSteps:
         """Under the lock: the step's section in the chain, the scene (in place) and the panel."""
         word = "exact" if final else "live"
         self.chain.step_section(sec, f"{word} {describe(values, key)}")
-        if not self.view.update_markers(sec, figures.scene_title(sec)):
+        if not self.view.update_markers(sec, figures.scene_title(sec) if final else None):
             raise SpecError("a live step must keep the grid")  # cannot happen: the base spec's grid
         self._clear_line_panel()
         point = self.chain.point

@@ -159,11 +159,12 @@ class View:
                 opacity=SURFACE_OPACITY, side="double", flat_shading=False, cast_shadow=False,
                 receive_shadow=False, visible=options.curves))
 
-    def update_markers(self, section: Section, title: str = "") -> bool:
+    def update_markers(self, section: Section, title: str | None = None) -> bool:
         """Show ``section``, a section on the grid already shown (a live step), in place: every
         marker stays where it is and takes its new class (shape and colour); the unattainable,
-        alternate and limit-boundary dots, the curves and the title follow; the frame, ticks,
-        labels, camera and the pick ring stay.  False (nothing changed) if the grid differs."""
+        alternate and limit-boundary dots and the curves follow; the frame, ticks, labels, camera
+        and the pick ring stay.  The title becomes ``title``, or is hidden while it is None (a
+        drag: redrawing text each step costs more than the markers).  False if the grid differs."""
         if self.section is None or self.layout is None or tuple(section.shape) != tuple(self.section.shape):
             return False
         from .live_scene import refill_layer
@@ -181,8 +182,10 @@ class View:
                 h.remove()
             self.boundaries = []
             self._add_boundaries(section, self.layout, self.options)
-            if title and getattr(self, "title", None) is not None:
-                self.title.text = title
+            if self.title is not None:
+                if title is not None:
+                    self.title.text = title
+                self.title.visible = title is not None
         self.apply_options(self.options)
         return True
 

@@ -1,10 +1,11 @@
 """Benchmark: live sections in a real browser.  Headless system Chromium (software WebGL) on the
 explorer, the 40 x 40 reduced f16-sl alpha x beta section (Omega_V = 0, H 5 km, M 0.4), the
-Live folder's Mach slider dragged with the real mouse (down on the thumb, moves along the
-track, up), a few drags back and forth.  The page itself records, on its own clock:
+Live folder's x_cg slider (``--slider``; Mach hardly changes this section's classes) dragged
+with the real mouse (down on the thumb, moves along the track, up), a few drags back and forth.
+The page itself records, on its own clock:
 
 - slider events: each value the slider's thumb takes (its aria-valuenow), with the time;
-- frames: each status line 'live mach V: ...' or 'exact mach V: ...' the server sends after a
+- frames: each status line 'live x_cg V: ...' or 'exact x_cg V: ...' the server sends after a
   step's scene update, with the time of the animation frame after it appeared (the scene
   messages arrive before it on the same websocket, so that frame shows the new markers).
 
@@ -41,13 +42,13 @@ RECORDER = r"""() => {
     for (const m of muts) {
       const el = m.target.nodeType === 1 ? m.target : m.target.parentElement;
       if (!el) continue;
-      const g = /(live|exact) mach ([0-9.]+):/.exec(el.textContent || '');
+      const g = /(live|exact) (\S+) ([-0-9.e]+):/.exec(el.textContent || '');
       if (!g || el.textContent.length > 400) continue;
       const key = g[0] + (el.textContent.includes('(cached)') ? 'c' : '');
       if (seen.has(key + rec.up.length)) continue;
       seen.add(key + rec.up.length);
       requestAnimationFrame(() => requestAnimationFrame(tf => rec.frames.push(
-        {kind: g[1], value: parseFloat(g[2]), dom: t, frame: tf})));
+        {kind: g[1], value: parseFloat(g[3]), dom: t, frame: tf})));
     }
   }).observe(document.body, {subtree: true, childList: true, characterData: true});
   window.__watchThumb = (id) => {
@@ -115,6 +116,7 @@ def analyse(rec, n_before):
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser()
     ap.add_argument("--drags", type=int, default=4)
+    ap.add_argument("--slider", default="x_cg", help="the Live slider dragged (x_cg, mach, altitude, fixed:omega_v)")
     ap.add_argument("--steps", type=int, default=40, help="mouse moves per drag")
     ap.add_argument("--pause", type=float, default=0.025, help="seconds between moves")
     args = ap.parse_args(argv)
@@ -129,12 +131,12 @@ def main(argv=None) -> int:
         s = tab.session
         page = tab.page
         page.evaluate(RECORDER)
-        h = s.live_panel.sliders["mach"]
+        h = s.live_panel.sliders[args.slider]
         uuid = h._impl.uuid
         page.locator(f"[id='{uuid}']").scroll_into_view_if_needed()
         page.evaluate("id => window.__watchThumb(id)", uuid)
         lo, hi = float(h.min), float(h.max)
-        ends = [0.40, 0.55, 0.30, 0.50, 0.35, 0.58]
+        ends = [lo + f * (hi - lo) for f in (0.5, 0.8, 0.2, 0.7, 0.3, 0.9)]
         for d in range(args.drags):
             v0, v1 = ends[d % len(ends)], ends[(d + 1) % len(ends)]
             drag(page, uuid, lo, hi, v0, v1, args.steps, args.pause)
@@ -145,12 +147,12 @@ def main(argv=None) -> int:
         session_error = s.message if s.error else ""
         steps, finals = s.live_worker.steps, s.live_worker.finals
         tab.close()
-    print(f"40 x 40 reduced f16-sl, Mach slider {lo:g}..{hi:g}; {args.drags} drags of {args.steps} moves every "
+    print(f"40 x 40 reduced f16-sl, {args.slider} slider {lo:g}..{hi:g}; {args.drags} drags of {args.steps} moves every "
           f"{args.pause * 1e3:.0f} ms; load average {load:.2f} on {os.cpu_count()} cores")
-    print("drag  seconds  updates  updates/s  latency_med_ms  latency_p90_ms  final_mach  release->final_ms")
+    print("drag  seconds  updates  updates/s  latency_med_ms  latency_p90_ms  final_value release->final_ms")
     for r in rows:
         print(f"{r['drag']:4d} {r['seconds']:8.2f} {r['updates']:8d} {r['updates_per_s']:10.1f} "
-              f"{r['latency_median_ms']:15.0f} {r['latency_p90_ms']:15.0f} {r['final_value']:11.2f} "
+              f"{r['latency_median_ms']:15.0f} {r['latency_p90_ms']:15.0f} {r['final_value']:11.4g} "
               f"{r['release_to_final_ms']:18.0f}")
     rate = sum(r["updates"] for r in rows) / sum(r["seconds"] for r in rows)
     rel = [r["release_to_final_ms"] for r in rows]

@@ -599,3 +599,60 @@ def test_atlas_sliders_show_the_atlas_sections_and_keep_the_clicked_point(tab):
     track = thumbs.nth(1).locator("xpath=..").bounding_box()  # the altitude slider's track: click its right end
     tab.page.mouse.click(track["x"] + track["width"] - 1, track["y"] + track["height"] / 2)
     check(steps[2])
+
+
+def test_a_live_drag_changes_the_markers_and_ends_on_the_exact_section(tab):
+    """Drag the Live folder's x_cg slider with the real mouse (down, moves, up): the markers
+    change under the drag, the tab ends on the exact section at the slider's final value (the
+    cold compute's set), and the clicked point's table in the page is the engine's trim there."""
+    from aeset.app.live import live_spec
+    from aeset.engine.compute import compute
+
+    s = tab.session
+    sec0 = s.section
+    idx = attainable_point(sec0, 0.5)
+    tab.click_grid(idx)
+    tab.set_folder("Live", True)
+    h = s.live_panel.sliders["x_cg"]
+    track = tab.page.locator(f"[id='{h._impl.uuid}']")
+    track.scroll_into_view_if_needed()
+    box = track.bounding_box()
+    lo, hi = float(h.min), float(h.max)
+    y = box["y"] + box["height"] / 2
+    px = lambda v: box["x"] + (v - lo) / (hi - lo) * box["width"]  # noqa: E731
+    before = scene_png(tab)
+    steps = s.live_worker.steps
+    start = float(h.value)
+    tab.page.mouse.move(px(start), y)
+    tab.page.mouse.down()
+    for v in np.linspace(start, start - 0.06, 13)[1:]:
+        tab.page.mouse.move(px(v), y)
+        time.sleep(0.05)
+    tab.page.mouse.up()
+    time.sleep(EDIT_PAUSE)  # the slider's last message (viser's 50 ms throttle)
+    assert s.live_wait(120)
+    final = float(track.locator("[role=slider]").get_attribute("aria-valuenow"))
+    assert final < start - 0.03, (start, final)
+    assert s.live_values["x_cg"] == pytest.approx(final, abs=1e-9)
+    assert s.live_worker.steps > steps
+    assert not s.error, s.message
+    sec = s.section
+    assert s.section_source == f"exact x_cg {final:.6g}"
+    cold = compute(live_spec(s.live_base, s.live_values))
+    same = (sec["status"] == cold["status"]) & (sec["stability"] == cold["stability"])
+    assert np.mean(same) >= 0.995  # issue 18's criterion for a warm-started set
+    assert np.sum(sec["stability"] != sec0["stability"]) > 20  # the drag changed classes
+    tab.wait_rendered(60)
+    after = scene_png(tab)
+    assert before.shape != after.shape or np.mean(np.any(before != after, axis=2)) > 0.002
+    # the clicked point followed the drag: its table in the page is the engine's at the final value
+    assert s.selected == idx
+    if cold.attainable[idx]:
+        tab.wait_text(s.message)
+        got = panel_modes(tab)
+        want = list(cold["eigenvalues"][idx])
+        assert len(got) == len(want)
+        for z in got:  # each shown eigenvalue (4 significant digits) is one of the engine's
+            k = int(np.argmin([abs(z - w) for w in want]))
+            assert abs(z - want[k]) <= 2e-3 * max(1.0, abs(want[k])), (z, want)
+            want.pop(k)

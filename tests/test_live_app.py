@@ -1,0 +1,195 @@
+"""Live sections in the explorer (app/live.py, app/live_steps.py): the sliders a section gets,
+the spec a slider value makes, the latest-value-wins worker, the chain's live step, the
+spectrum refilled without plotly, and a drag on a real server (websocket, viser's protocol):
+the scene updated in place, the clicked point followed, the exact section at the end."""
+import base64
+import json
+import socket
+import threading
+import time
+from dataclasses import replace
+
+import numpy as np
+import pytest
+
+from aeset.app import figures, live_figures
+from aeset.app.chain import Chain
+from aeset.app.live import LiveWorker, controls, live_spec
+from aeset.app.serve import DEFAULT_SPEC, Explorer
+from aeset.app.wsclient import ViserClient
+from aeset.engine.compute import AxisSpec, compute, resolve_aircraft
+from aeset.engine.units import DEG
+
+
+def _labels(sec):
+    return np.stack([sec["status"], sec["stability"]], axis=-1)
+
+
+def test_sliders_of_a_section_are_its_condition_and_fixed_values():
+    spec = DEFAULT_SPEC
+    ac = resolve_aircraft(spec)
+    got = {c.key: c for c in controls(spec, ac)}
+    assert list(got) == ["mach", "altitude", "x_cg", "h_x", "fixed:omega_v"]
+    assert got["mach"].value == spec.mach and got["altitude"].value == spec.altitude
+    assert got["x_cg"].value == ac.x_cg and got["h_x"].value == pytest.approx(ac.h_x)
+    assert got["fixed:omega_v"].value == 0.0  # deg/s
+    for c in got.values():
+        assert c.lo <= c.value <= c.hi and c.step > 0
+    # the Mach slider stays inside the aircraft's data (f16-sl: Mach 0.05 .. 0.6)
+    assert ac.mach_range[0] <= got["mach"].lo < got["mach"].hi <= ac.mach_range[1]
+    # Mach on an axis: no Mach slider; a rotorless aircraft: no h_x slider; a line: none
+    mach_axis = spec.with_axes(spec.axes[0], AxisSpec("mach", 0.2, 0.5, 10))
+    keys = [c.key for c in controls(replace(mach_axis, fixed=(("beta", 0.0), ("omega_v", 0.0))), ac)]
+    assert "mach" not in keys and "fixed:beta" in keys
+    f14 = replace(spec, aircraft="f14")
+    assert "h_x" not in [c.key for c in controls(f14, resolve_aircraft(f14))]
+    assert controls(spec.with_axes(spec.axes[0]), ac) == []
+
+
+def test_a_slider_value_makes_the_spec_in_si_without_the_preset_title():
+    spec = replace(DEFAULT_SPEC, title="M 0.4 preset")
+    got = live_spec(spec, {"mach": 0.45, "x_cg": 0.3, "fixed:omega_v": 30.0, "altitude": 3000.0})
+    assert got.mach == 0.45 and got.x_cg == 0.3 and got.altitude == 3000.0
+    assert dict(got.fixed)["omega_v"] == pytest.approx(30 * DEG, rel=1e-15)
+    assert got.title == "" and got.axes == spec.axes
+    with pytest.raises(KeyError):
+        live_spec(spec, {"gamma": 1.0})
+
+
+def _arr(v):
+    if isinstance(v, dict) and "bdata" in v:  # plotly's typed-array encoding
+        return np.frombuffer(base64.b64decode(v["bdata"]), dtype=np.dtype(v["dtype"]))
+    return np.asarray(v)
+
+
+def _norm(d):
+    """A plotly figure dict with every typed array decoded to a list (so both encodings compare)."""
+    if isinstance(d, dict) and "bdata" in d:
+        return _arr(d).tolist()
+    if isinstance(d, dict):
+        return {k: _norm(v) for k, v in d.items()}
+    if isinstance(d, list):
+        return [_norm(v) for v in d]
+    return d
+
+
+@pytest.mark.parametrize("ev", [np.array([-0.5 + 2.0j, -0.5 - 2.0j, 0.02, -3.1, -1.2]),
+                                np.array([0.4 + 0.1j, 0.4 - 0.1j, -8.0, 1e-12, -0.3])])
+def test_the_refilled_spectrum_is_the_figure_spectrum_figure_makes(ev):
+    subtitle = "f16-sl | H 5000 m, M 0.43 | alpha 12.3 deg, beta -1 deg"
+    want = json.loads(figures.spectrum_figure(ev, title="Eigenvalues at the point", subtitle=subtitle).to_json())
+    got = live_figures.spectrum_dict(live_figures.spectrum_base(), ev, "Eigenvalues at the point", subtitle)
+    assert _norm(got) == _norm(want)
+
+
+def test_a_live_step_keeps_the_point_and_makes_every_figure_stale():
+    a = compute(DEFAULT_SPEC, boundaries=False)
+    b = compute(replace(DEFAULT_SPEC, mach=0.41), boundaries=False)
+    ch = Chain()
+    ch.set_section(a, "first")
+    ch.set_point((3, 4))
+    ch.set_line(a)
+    ident = ch.identity("point")
+    ch.put_figure("spectrum", ident, object())
+    ch.step_section(b, "live mach 0.41")
+    assert ch.section is b and ch.point == (3, 4) and ch.line is None
+    assert ch.figure("spectrum") is None and not ch.current(ident)
+    assert ch.identity("point").section == ident.section + 1
+
+
+def test_the_worker_skips_the_values_that_came_while_it_was_busy():
+    seen, gate, started = [], threading.Event(), threading.Event()
+
+    def step(target, final):
+        seen.append((target, final))
+        if not final and target == 1:
+            started.set()
+            gate.wait(10)
+
+    w = LiveWorker(step, "test")
+    w.request(1)
+    assert started.wait(10)
+    for v in range(2, 11):  # all while step 1 computes: only the latest may run
+        w.request(v)
+    gate.set()
+    assert w.wait_idle(10)
+    w.close()
+    # 1, then the latest value 10, then the exact step for 10 (1's exact step was superseded)
+    assert seen == [(1, False), (10, False), (10, True)], seen
+
+
+def _free_port():
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+@pytest.fixture(scope="module")
+def served(tmp_path_factory):
+    ex = Explorer(port=_free_port(), cache_dir=tmp_path_factory.mktemp("cache"))
+    client = ViserClient(ex.url)
+    s = ex.wait_for_session()
+    client.wait_for(lambda m: m["type"] == "LabelMessage")
+    yield ex, client, s
+    client.close()
+    ex.stop()
+
+
+def test_a_drag_updates_the_scene_in_place_and_ends_on_the_exact_section(served):
+    ex, client, s = served
+    s.show_spec(DEFAULT_SPEC)
+    assert s.wait(120)
+    s.live_wait(30)
+    sec0 = s.section
+    idx = tuple(int(v) for v in np.argwhere(sec0.attainable)[len(np.argwhere(sec0.attainable)) // 2])
+    s.click_point(*idx)
+    handles = {h.name: h for h in s.view.layers[0]["classes"]}
+    frame = s.view.static[0]
+    n = client.count()
+    for v in np.linspace(0.35, 0.30, 11)[1:]:  # a drag: one slider message after another
+        s.live_set("x_cg", float(v))
+        time.sleep(0.01)
+    assert s.live_wait(60)
+    spec = live_spec(s.live_base, s.live_values)
+    assert spec.x_cg == pytest.approx(0.30)
+    # the exact section at the final value: the cold compute's set, with its curves
+    cold = compute(spec)
+    sec = s.section
+    assert s.section_source == "exact x_cg 0.3" and not s.error, s.message
+    assert np.mean(np.all(_labels(sec) == _labels(cold), axis=-1)) >= 0.995
+    both = sec.attainable & cold.attainable
+    assert np.max(np.abs(sec["x"][both] - cold["x"][both])) < 1e-6
+    assert len(sec.curves) == len(cold.curves) > 0
+    assert np.sum(sec["stability"] != sec0["stability"]) > 50  # x_cg 0.35 -> 0.30 does change classes
+    # in place: the class meshes present before and after are the same handles, the frame was
+    # never sent again, no class mesh was made anew for a class that was there before
+    after = {h.name: h for h in s.view.layers[0]["classes"]}
+    for name in set(handles) & set(after):
+        assert after[name] is handles[name]
+    assert s.view.static[0] is frame
+    assert not client.find(lambda m: m.get("name") == "/aeset/frame", since=n)
+    # the clicked point followed: still selected, its table and spectrum from the exact section
+    assert s.selected == idx
+    assert figures.point_html(sec, idx) == s.panel.h_point.content
+    if sec.attainable[idx]:
+        np.testing.assert_allclose(_arr(json.loads(s.panel.h_spectrum._plotly_json_str)["data"][0]["x"]),
+                                   cold["eigenvalues"][idx].real, rtol=1e-5, atol=1e-8)
+    # the panel's form names what is shown, and the exact section is cached
+    assert s.panel.read().to_spec().x_cg == pytest.approx(0.30)
+    t0 = time.monotonic()
+    while ex.cache.get(spec) is None:
+        assert time.monotonic() - t0 < 30, "the exact section was never stored in the cache"
+        time.sleep(0.1)
+
+
+def test_a_new_selection_drops_a_drag_that_was_still_computing(served):
+    ex, client, s = served
+    s.show_spec(DEFAULT_SPEC)
+    assert s.wait(120)
+    s.live_wait(30)
+    s.live_set("fixed:omega_v", 40.0)
+    s.select_preset("f16-fig6a")  # shown at once (bundled) while the step may still compute
+    assert s.live_wait(60)
+    s.wait(30)
+    assert s.section_source == "bundled section f16-fig6a", s.section_source
+    assert dict(s.section.attrs["fixed"])["omega_v"] == pytest.approx(0.0)
