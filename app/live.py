@@ -38,7 +38,8 @@ FOLDER_ORDER = 25  # after View, before Line
 @dataclass(frozen=True)
 class Control:
     """One slider: ``key`` 'mach', 'altitude', 'x_cg', 'h_x' or 'fixed:NAME'; range, step and
-    value in display units (deg, deg/s, m, Mach, fraction of cbar, kg m^2/s)."""
+    value in display units (deg, deg/s, m, Mach, fraction of cbar, kg m^2/s).  Labels start with
+    'Live': the Section folder's fields keep theirs to themselves ('Mach', 'Altitude (m)')."""
 
     key: str
     label: str
@@ -67,15 +68,15 @@ def controls(spec: SectionSpec, aircraft) -> list[Control]:
     out = []
     if "mach" not in on_axes and not (spec.system == "full" and "V" in spec.constraints):
         lo, hi = aircraft.mach_range
-        out.append(_control("mach", "Mach", max(lo, 0.05), min(hi, 0.95), 0.01, spec.mach))
+        out.append(_control("mach", "Live Mach", max(lo, 0.05), min(hi, 0.95), 0.01, spec.mach))
     if "altitude" not in on_axes:
-        out.append(_control("altitude", "Altitude (m)", 0.0, min(ALTITUDE_MAX, 15000.0), 100.0, spec.altitude))
+        out.append(_control("altitude", "Live altitude (m)", 0.0, min(ALTITUDE_MAX, 15000.0), 100.0, spec.altitude))
     ref = aircraft.x_cg_ref
     x_cg = spec.x_cg if spec.x_cg is not None else aircraft.x_cg
-    out.append(_control("x_cg", "x_cg (cbar)", max(0.05, ref - 0.15), min(0.95, ref + 0.15), 0.005, x_cg))
+    out.append(_control("x_cg", "Live x_cg (cbar)", max(0.05, ref - 0.15), min(0.95, ref + 0.15), 0.005, x_cg))
     if aircraft.h_x:
         h = abs(aircraft.h_x)
-        out.append(_control("h_x", "Rotor h_x (kg m²/s)", 0.0, 2 * h, _nice_step(2 * h),
+        out.append(_control("h_x", "Live rotor h_x (kg m²/s)", 0.0, 2 * h, _nice_step(2 * h),
                             spec.h_x if spec.h_x is not None else aircraft.h_x))
     for name, v in spec.fixed:
         f = factor(name)
@@ -84,8 +85,8 @@ def controls(spec: SectionSpec, aircraft) -> list[Control]:
         if b is not None:
             lo, hi = max(lo, b[0] * f), min(hi, b[1] * f)
         unit = {"omega_v": "deg/s", "turn_rate": "deg/s"}.get(name, "deg" if f != 1.0 else "")
-        out.append(_control(f"fixed:{name}", f"{name} ({unit})" if unit else name, lo, hi, _nice_step(hi - lo),
-                            v * f))
+        label = f"Live {name} ({unit})" if unit else f"Live {name}"
+        out.append(_control(f"fixed:{name}", label, lo, hi, _nice_step(hi - lo), v * f))
     return out
 
 
