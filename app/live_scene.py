@@ -36,6 +36,34 @@ def refill(handle, m: scene.MarkerSet, r: float) -> None:
     handle.faces = faces
 
 
+def update_in_place(view, section, title: str | None) -> bool:
+    """``View.update_markers``: every marker stays where it is and takes its new class (shape and
+    colour); the unattainable, alternate and limit-boundary dots and the curves follow; the
+    frame, ticks, labels, camera and pick ring stay.  The title becomes ``title`` or is hidden
+    while it is None (a drag: redrawing text each step costs more than the markers)."""
+    if view.section is None or view.layout is None or tuple(section.shape) != tuple(view.section.shape):
+        return False
+    view.section = section
+    for hs in view.level_handles.values():  # level colourings are rebuilt on use
+        for _, h in hs:
+            h.remove()
+    view.level_handles = {}
+    with view.client.atomic():
+        for k, d in enumerate(view.layers):
+            refill_layer(view, d, section, k)
+            d["faint_key"] = None  # a stack's faint dots are refilled by apply_options
+        for h in view.boundaries:
+            h.remove()
+        view.boundaries = []
+        view._add_boundaries(section, view.layout, view.options)
+        if view.title is not None:
+            if title is not None:
+                view.title.text = title
+            view.title.visible = title is not None
+    view.apply_options(view.options)
+    return True
+
+
 def refill_layer(view, d: dict, section, k: int) -> None:
     """Layer ``k`` of ``view`` (its handles ``d``) showing ``section`` (same grid) in place."""
     lay = view.layout
@@ -101,4 +129,4 @@ def keep_programs(view) -> None:
         side="double", flat_shading=True, cast_shadow=False, receive_shadow=False)
 
 
-__all__ = ["refill_layer", "refill", "merged_geometry"]
+__all__ = ["update_in_place", "refill_layer", "refill", "merged_geometry", "keep_programs"]

@@ -27,7 +27,7 @@ import numpy as np
 
 from aeset.engine.section import Section
 
-from . import scene
+from . import live_scene, scene
 from .style import (CURVE_STYLE, FRAME_COLOR, LIMIT_COLORS, LINE_COLOR, SCENE_AMBIENT, UNATTAINABLE, marker_mesh,
                     scene_color, scene_mesh_color)
 
@@ -160,34 +160,10 @@ class View:
                 receive_shadow=False, visible=options.curves))
 
     def update_markers(self, section: Section, title: str | None = None) -> bool:
-        """Show ``section``, a section on the grid already shown (a live step), in place: every
-        marker stays where it is and takes its new class (shape and colour); the unattainable,
-        alternate and limit-boundary dots and the curves follow; the frame, ticks, labels, camera
-        and the pick ring stay.  The title becomes ``title``, or is hidden while it is None (a
-        drag: redrawing text each step costs more than the markers).  False if the grid differs."""
-        if self.section is None or self.layout is None or tuple(section.shape) != tuple(self.section.shape):
-            return False
-        from .live_scene import refill_layer
-
-        self.section = section
-        for hs in self.level_handles.values():  # level colourings are rebuilt on use
-            for _, h in hs:
-                h.remove()
-        self.level_handles = {}
-        with self.client.atomic():
-            for k, d in enumerate(self.layers):
-                refill_layer(self, d, section, k)
-                d["faint_key"] = None  # a stack's faint dots are refilled by apply_options
-            for h in self.boundaries:
-                h.remove()
-            self.boundaries = []
-            self._add_boundaries(section, self.layout, self.options)
-            if self.title is not None:
-                if title is not None:
-                    self.title.text = title
-                self.title.visible = title is not None
-        self.apply_options(self.options)
-        return True
+        """A live step: ``section`` (same grid) shown in place, its markers where they were and of
+        their new classes; the title set to ``title``, hidden while None; False if the grid differs
+        (``live_scene.update_in_place``)."""
+        return live_scene.update_in_place(self, section, title)
 
     def _levels(self, variable: str) -> list:
         """The markers coloured by a level variable (one disc mesh per level and layer), built once."""
@@ -218,9 +194,8 @@ class View:
                 name, v, f, np.tile([1.0, 0, 0, 0], (n, 1)), m.positions, batched_scales=np.full(n, r),
                 batched_colors=scene_color(m.color), lod="off", side="double", cast_shadow=False,
                 receive_shadow=False, flat_shading=True)
-        verts = (m.positions[:, None, :] + r * v[None, :, :]).reshape(-1, 3).astype(np.float32)
-        faces = (f[None, :, :] + (np.arange(n, dtype=np.uint32) * len(v))[:, None, None]).reshape(-1, 3)
-        return sc.add_mesh_simple(name, verts, faces.astype(np.uint32), color=scene_mesh_color(m.color),
+        verts, faces = live_scene.merged_geometry(m, r)
+        return sc.add_mesh_simple(name, verts, faces, color=scene_mesh_color(m.color),
                                   side="double", flat_shading=True, cast_shadow=False, receive_shadow=False)
 
     def apply_options(self, options: ViewOptions) -> None:
