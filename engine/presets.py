@@ -113,6 +113,28 @@ def _jsbsim() -> list[Preset]:
                            axes=(_ax("V", 110.0, 260.0), _ax("gamma", -12.0, 12.0)),
                            fixed=(("beta", 0.0), ("turn_rate", 0.0)), altitude=5000.0, mach=0.5,
                            atmosphere="jsbsim", title="JSBSim 737: V x gamma, level wings, H 5 km")),
+    ] + _c172p()
+
+
+def _c172p() -> list[Preset]:
+    """The JSBSim c172p at 5,000 ft: its V x gamma envelope (the climb the engine gives, the stall
+    at the low-speed edge) and its alpha x beta section at 100 kt (reduced system: the propeller
+    at throttle 0, windmilling, feeds the slipstream the aerodynamics read)."""
+    from .jsbsim.atmosphere import air_english
+
+    kt, h = 0.514444, 5000.0 * 0.3048
+    mach_100 = 100 * kt / (air_english(5000.0)["a"] * 0.3048)
+    return [
+        Preset("jsbsim-c172p-vg", "", "JSBSim c172p: V x gamma of steady climbs and descents, 5,000 ft",
+               SectionSpec(aircraft="jsbsim:c172p", system="full", constraints=("V", "turn_rate", "gamma", "beta"),
+                           axes=(AxisSpec("V", 40 * kt, 140 * kt, N), _ax("gamma", -10.0, 10.0)),
+                           fixed=(("beta", 0.0), ("turn_rate", 0.0)), altitude=h, mach=mach_100,
+                           atmosphere="jsbsim", title="JSBSim c172p: V x gamma, level wings, 5,000 ft")),
+        Preset("jsbsim-c172p-ab", "", "JSBSim c172p: alpha x beta at Omega_V = 0, 100 kt, 5,000 ft",
+               SectionSpec(aircraft="jsbsim:c172p", system="reduced", constraints=RED,
+                           axes=(_ax("alpha", -4.9, 19.9), _ax("beta", -19.9, 19.9)), fixed=(("omega_v", 0.0),),
+                           altitude=h, mach=mach_100, atmosphere="jsbsim",
+                           title="JSBSim c172p: alpha x beta, Omega_V = 0, 100 kt, 5,000 ft")),
     ]
 
 

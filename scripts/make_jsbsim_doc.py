@@ -20,7 +20,7 @@ from aeset.engine.jsbsim.aircraft import load_jsbsim, shipped_models
 from aeset.engine.jsbsim.config import describe
 from aeset.engine.jsbsim.crosscheck import compare_turn_trim, equilibrium_check
 from aeset.engine.jsbsim.oracle import compare_level_trim, force_check, new_fdm
-from aeset.engine.jsbsim.prop_check import prop_force_check
+from aeset.engine.jsbsim.prop_check import compare_governed_trim, governed, prop_force_check
 from aeset.engine.jsbsim.xml import JSBSimError
 from aeset.engine.stability import CLASS_KEYS
 from aeset.engine.status import Status
@@ -70,7 +70,8 @@ def is_prop(ac) -> bool:
     return any(e.engine.kind in ("piston", "turboprop") for e in ac.model.m.engines)
 
 
-PROP_KT = (80.0, 100.0, 120.0)
+PROP_KT = {"J3Cub": (50.0, 60.0, 70.0), "dr1": (50.0, 60.0, 70.0), "DHC6": (90.0, 110.0, 130.0),
+           "pc7": (120.0, 150.0, 180.0), "B17": (130.0, 150.0, 170.0), "fokker50": (150.0, 180.0, 210.0)}
 PROP_ALT_FT = 5000.0
 
 
@@ -78,23 +79,32 @@ def prop_row(ac):
     """A propeller aircraft's row: aero error over qS and thrust/torque relative to JSBSim's
     steady state; level trims at 80, 100, 120 kt and 5,000 ft against do_trim(0)."""
     w = prop_force_check(ac)
-    err = (f"aero {max(w['aero_force'], w['aero_moment']):.1e}, thrust {w['thrust']:.1e}, torque {w['torque']:.1e} "
-           f"relative ({w['n']} states")
+    err = (f"aero {max(w['aero_force'], w['aero_moment']):.1e}, thrust {w['thrust']:.1e}, torque {w['torque']:.1e}, "
+           f"propulsive moment {w['prop_moment']:.1e} relative ({w['n']} states"
+           f"{', JSBSim settled at its own rate' if governed(ac) else ''}")
     if w["unexplained"]:
         err += f"; JSBSim's steady state differs at {w['unexplained']}"
+    if w["jsbsim_engine_off"]:
+        err += f"; JSBSim's engine did not run up at {w['jsbsim_engine_off']}"
     err += ")"
     rows = []
-    for kt in PROP_KT:
-        rows.append((PROP_ALT_FT * 0.3048, kt, compare_level_trim(ac, PROP_ALT_FT * 0.3048, kt * 0.514444)))
-    done = [c for _, _, c in rows if "d_alpha" in c]
+    compare = compare_governed_trim if governed(ac) else compare_level_trim
+    speeds = PROP_KT.get(ac.name.split(":", 1)[1], (80.0, 100.0, 120.0))
+    for kt in speeds:
+        c = compare(ac, PROP_ALT_FT * 0.3048, kt * 0.514444)
+        if "d_alpha" in c:
+            c.setdefault("d_throttle", c["aeset"].controls["throttle"] - c["jsbsim"]["throttle_cmd"])
+        rows.append((PROP_ALT_FT * 0.3048, kt, c))
+    done = [c for _, _, c in rows if "d_alpha" in c and c["status"] == "attainable"]
     jfail = sum(c["jsbsim"] is None for _, _, c in rows)
     if not done:
         ts = f"JSBSim's trim failed at {jfail} of {len(rows)}" if jfail else "-"
     else:
         da = max(abs(c["d_alpha"]) for c in done) / DEG
         de = max(abs(c["d_elevator"]) for c in done) / DEG
-        dt = max(abs(c["aeset"].controls["throttle"] - c["jsbsim"]["throttle_cmd"]) for c in done)
-        ts = f"{len(done)}/{len(rows)} (80-120 kt): alpha {da:.1e} deg, elev. {de:.1e} deg, throttle {dt:.1e}"
+        dt = max(abs(c["d_throttle"]) for c in done)
+        ts = (f"{len(done)}/{len(rows)} ({speeds[0]:.0f}-{speeds[-1]:.0f} kt{', governor at aeset blade angle' if governed(ac) else ''})"
+              f": alpha {da:.1e} deg, elev. {de:.1e} deg, throttle {dt:.1e}")
         if jfail:
             ts += f" (JSBSim failed at {jfail})"
     return err, ts, rows
@@ -343,6 +353,36 @@ mass, JSBSim's standard atmosphere); the reference checks are `tests/test_jsbsim
 """
 
 
+def c172p_presets() -> list[str]:
+    """What the bundled c172p presets show (read from data/sections, computed by
+    scripts/make_bundled_sections.py)."""
+    from aeset.engine.section import Section
+
+    root = ROOT / "data" / "sections"
+    vg, ab = Section.load(root / "jsbsim-c172p-vg.h5"), Section.load(root / "jsbsim-c172p-ab.h5")
+    V, g = vg.axes[0].values, vg.axes[1].values
+    att = vg.attainable
+    best = max((g[att[i]].max(), V[i]) for i in range(V.size) if att[i].any())
+    level = [V[i] for i in range(V.size) if att[i][np.argmin(np.abs(g))]]
+    st = Counter(Status(int(x)).key for x in vg["status"].ravel())
+    names = list(vg.states) + list(vg.controls)
+    sat = Counter(names[int(i)] for i in vg["limit"][vg["status"] == int(Status.CONTROL_SATURATED)])
+    out = ["## The c172p presets (jsbsim-c172p-vg, jsbsim-c172p-ab)", "",
+           f"V x gamma at 5,000 ft, wings level, {V.size} x {g.size} points, {V[0] / 0.514444:.0f}..{V[-1] / 0.514444:.0f} kt, "
+           f"gamma {g[0] / DEG:.0f}..{g[-1] / DEG:.0f} deg: attainable {st.get('attainable', 0)}, control saturated "
+           f"{st.get('control_saturated', 0)} ({', '.join(f'{k} {v}' for k, v in sat.most_common())}), not converged "
+           f"{st.get('not_converged', 0)} (at the low-speed edge, near the lift maximum, where the level-flight equilibria end), state outside "
+           f"{st.get('state_outside', 0)} (alpha beyond 20 deg).  The steepest steady climb is {best[0] / DEG:.2f} deg at "
+           f"{best[1] / 0.514444:.0f} kt (steeper climbs need more than full throttle); level flight is attainable from "
+           f"{min(level) / 0.514444:.0f} to {max(level) / 0.514444:.0f} kt on this grid.", ""]
+    sa = Counter(Status(int(x)).key for x in ab["status"].ravel())
+    cls = Counter(CLASS_KEYS[int(c)] for c in ab["stability"][ab.attainable].ravel())
+    out += [f"alpha x beta at 100 kt, 5,000 ft, Omega_V = 0 (reduced system; the propeller at throttle 0 feeds the "
+            f"slipstream): attainable {sa.get('attainable', 0)} of {ab['status'].size}, "
+            + ", ".join(f"{k} {v}" for k, v in cls.most_common()) + ".", ""]
+    return out
+
+
 def prop_rpm(ac, r) -> float:
     """The propeller speed at a trim point."""
     one = np.ones(1)
@@ -394,6 +434,7 @@ def main():
                     f"{c[k] / DEG:+.1e}" for k in ("d_alpha", "d_beta", "d_elevator", "d_aileron", "d_rudder"))
                     + f" | {c['d_thrust'] * 100:+.1e} | {j['alpha'] / DEG:.3f} | {j['seconds'] * 1e3:.1f} |")
         body.append("")
+    body += c172p_presets()
     body += f16_comparison()
     DOC.write_text("\n".join(body) + "\n")
     print(f"wrote {DOC} in {time.perf_counter() - t:.0f} s", file=sys.stderr)

@@ -17,7 +17,7 @@ from aeset.engine.aircraft import load_aircraft  # noqa: E402
 from aeset.engine.atmosphere import FlightCondition  # noqa: E402
 from aeset.engine.units import DEG, FT  # noqa: E402
 
-FIXED_PITCH = ("c172p", "c172r")
+FIXED_PITCH = ("c172p", "c172r", "J3Cub", "dr1")
 
 
 def test_piston_propeller_aircraft_load():
@@ -39,12 +39,15 @@ def test_thrust_torque_and_forces_equal_jsbsims_steady_state(name):
     assert w["aero_force"] < 1e-6 and w["aero_moment"] < 1e-6, w
 
 
-@pytest.mark.parametrize("name", FIXED_PITCH)
-def test_level_trims_at_80_100_120_kt_agree_with_jsbsims_trim(name):
+@pytest.mark.parametrize("name, speeds", (("c172p", (80.0, 100.0, 120.0)), ("c172r", (80.0, 100.0, 120.0)),
+                                          ("J3Cub", (50.0, 60.0, 70.0))))
+def test_level_trims_agree_with_jsbsims_trim(name, speeds):
+    """The issue's c172p trims at 80, 100, 120 kt and 5,000 ft; the c172r there too, the J3Cub at
+    its own speeds (measured: alpha 2e-4 deg, elevator 2e-3 deg, throttle 1e-4)."""
     from aeset.engine.jsbsim.oracle import compare_level_trim
 
     ac = load_aircraft(f"jsbsim:{name}")
-    for kt in (80.0, 100.0, 120.0):
+    for kt in speeds:
         c = compare_level_trim(ac, 5000 * FT, kt * 0.514444)
         assert c["jsbsim"] is not None and c["status"] == "attainable", (kt, c["status"])
         assert abs(c["d_alpha"]) < 0.05 * DEG, (kt, c["d_alpha"] / DEG)
@@ -147,7 +150,8 @@ def test_governed_propellers_equal_jsbsim_settled_at_its_own_rate(name):
 
 
 @pytest.mark.parametrize("name, speeds", (("c182", (80.0, 100.0, 120.0)), ("pa28", (80.0, 100.0)),
-                                          ("c310", (100.0, 120.0))))
+                                          ("c310", (100.0, 120.0)), ("DHC6", (90.0, 110.0, 130.0)),
+                                          ("pc7", (120.0, 150.0))))
 def test_governed_level_trims_agree_with_jsbsims_trim_at_aesets_blade_angle(name, speeds):
     from aeset.engine.jsbsim.prop_check import compare_governed_trim
 

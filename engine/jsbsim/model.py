@@ -350,7 +350,7 @@ STATE_INPUTS = ("aero/alpha-rad", "aero/beta-rad", "aero/alpha-deg", "aero/beta-
                 "velocities/vc-kts", "velocities/vc-fps", "velocities/ve-kts", "velocities/ve-fps",
                 "atmosphere/rho-slugs_ft3", "atmosphere/density-altitude", "atmosphere/T-R", "atmosphere/P-psf",
                 "atmosphere/a-fps", "atmosphere/sigma", "position/h-sl-ft", "position/h-agl-ft",
-                "inertia/weight-lbs", "inertia/mass-slugs")
+                "inertia/weight-lbs", "inertia/mass-slugs", "aero/Re")
 for _k in STATE_INPUTS:
     INPUTS[_k] = None   # given with the state (JSBSimModel.state_inputs)
 
@@ -388,6 +388,7 @@ def state_inputs(model: JSBSimModel, alpha, beta, p, q, r, V_mps, altitude_m, we
     uvw = {"u": lambda t: V * t[0] * t[2], "v": lambda t: V * t[3], "w": lambda t: V * t[1] * t[2]}
     for k, f in uvw.items():
         out[f"velocities/{k}-aero-fps"] = out[f"velocities/{k}-fps"] = (lambda f=f: f(trig()))
+    out["aero/Re"] = lambda: V * model.cbar * rho * (198.72 + air["T"]) / (2.26969e-08 * air["T"] ** 1.5)  # Sutherland
     out["aero/alpha-deg"] = lambda: np.degrees(alpha)
     out["aero/beta-deg"] = lambda: np.degrees(beta)
     out["aero/qbarUW-psf"] = lambda: 0.5 * rho * V * V * np.cos(beta) ** 2

@@ -64,7 +64,9 @@ def prop_force_check(ac, seed: int = 17, per_altitude: int | None = None) -> dic
         F, M = m.aero_body(env)
         Ft, Mt = m.thrust_body(env, u[:, 3])
         mine = np.stack([env.get(name) for name in read], axis=1)
-        props = {k: env.get(k) for k in m.needed if k.startswith("fcs/") and not k.startswith("fcs/throttle")}
+        # JSBSim's FCS and systems are off: it is given what aeset's steady FCS computed, the
+        # systems' outputs too (the DHC6 sums its engines' thrust coefficients in a system)
+        props = {k: env.get(k) for k in m.needed if k.startswith(("fcs/", "systems/")) and not k.startswith("fcs/throttle")}
         props.update(mixtures(m, env))
         out, back, ref = orc.evaluate(h / FT, a, b, V / FT, p, q, r, props, throttle=env.get("fcs/throttle-pos-norm"),
                                       read=read, settle=settle)

@@ -95,8 +95,8 @@ class PropUnit:
             """Power surplus (ft lbf/s) at propeller speeds and blade angles given for each
             point repeated ``tile`` times."""
             rep = (lambda x: np.tile(np.broadcast_to(x, (n,)), tile))
-            p_eng = eng.power_hp(_Tiled(env, tile), rpm * prop.gear_ratio, rep(throttle),
-                                 **{k: rep(v) for k, v in extra.items()}) * HP
+            p_eng = engine_power(eng, _Tiled(env, tile), rpm * prop.gear_ratio, rep(throttle),
+                                 {k: rep(v) for k, v in extra.items()}) * HP
             _, p_abs, _, _ = prop.at(rpm, pitch, rep(vel), rep(rho), rep(a))
             return p_eng - p_abs
 
@@ -126,7 +126,7 @@ class PropUnit:
         steady blade angle: zero at every steady state (there can be several: a windmilling
         propeller's power curve may fold)."""
         s = self.steady(env, throttle, cg_in)
-        p_eng = self.engine.power_hp(env, rpm * self.prop.gear_ratio, s["throttle"], **s["extra"]) * HP
+        p_eng = engine_power(self.engine, env, rpm * self.prop.gear_ratio, s["throttle"], s["extra"]) * HP
         rho, a = env.get("atmosphere/rho-slugs_ft3"), env.get("atmosphere/a-fps")
         _, p_abs, _, _ = self.prop.at(rpm, s["pitch"], s["local"][0], rho, a)
         return (p_eng - p_abs) / np.maximum(np.abs(p_abs), 1.0)
@@ -162,6 +162,19 @@ class PropUnit:
     def body_loads(self, env, throttle, cg_in):
         s = self.steady(env, throttle, cg_in)
         return self.prop.loads(env, cg_in, s["local"], s["thrust"], s["rpm"], s["power"], s["vi"])
+
+
+def engine_power(eng, env, rpm, throttle, extra):
+    """The engine's shaft power (hp) for throttle positions in [0, 1]; beyond, continued with the
+    secant slope of the last 0.1 (the lever stops there: no attainable point sees it, but Newton's
+    iterate can come back where a piston's manifold pressure would fall again past full throttle)."""
+    t = np.clip(throttle, 0.0, 1.0)
+    hp = eng.power_hp(env, rpm, t, **extra)
+    if np.any(t != throttle):
+        hi = (eng.power_hp(env, rpm, np.ones_like(t), **extra) - eng.power_hp(env, rpm, np.full_like(t, 0.9), **extra)) / 0.1
+        lo = (eng.power_hp(env, rpm, np.full_like(t, 0.1), **extra) - eng.power_hp(env, rpm, np.zeros_like(t), **extra)) / 0.1
+        hp = hp + np.where(throttle > 1.0, hi * (throttle - 1.0), np.where(throttle < 0.0, lo * throttle, 0.0))
+    return hp
 
 
 class _Tiled:
