@@ -62,3 +62,11 @@ def test_a_jsbsim_path_the_server_does_not_offer_is_refused(served, tmp_path):
                        fixed=(("omega_v", 0.0),))
     with pytest.raises(SpecError, match="unknown aircraft .*pick one from the list"):
         session.request(spec)
+
+
+def test_c172p_presets_show_their_bundled_sections(served):
+    ex, session, own = served
+    for name in ("jsbsim-c172p-vg", "jsbsim-c172p-ab"):
+        assert name in session.panel.h_preset.options
+        assert session.select_preset(name).startswith("bundled section")
+        assert session.panel.h_aircraft.value == "jsbsim:c172p"

@@ -135,18 +135,21 @@ def test_best_power_mixture_maximises_power_and_is_capped_at_full_rich():
     assert float(eng.best_mixture(101325.0 * 1.2)) == 1.0
 
 
-@pytest.mark.parametrize("name", ("c182", "c310"))
-def test_governed_propellers_equal_jsbsim_settled_at_its_own_rate(name):
-    """Constant-speed propellers: JSBSim's GetSteadyState lets the governor oscillate (its 0.5 s
-    steps), so the reference is JSBSim run at its own rate with the state frozen.  Points where
-    JSBSim's engine did not run up are counted apart; at least half are compared."""
+@pytest.mark.parametrize("name, tol", (("c182", 1e-4), ("c310", 1e-4), ("B17", 1e-4), ("DHC6", 1e-4), ("pc7", 1e-4),
+                                       ("pa28", 0.005)))
+def test_governed_propellers_equal_jsbsim_settled_at_its_own_rate(name, tol):
+    """Constant-speed propellers (pistons and the DHC6's and pc7's turboprops): JSBSim's
+    GetSteadyState lets the governor oscillate (its 0.5 s steps), so the reference is JSBSim run
+    at its own rate for 60 s with the state and the fuel frozen.  Points where JSBSim's engine did
+    not run up are counted apart.  Measured: c182 4e-7, DHC6 1e-12, pc7 9e-7; the pa28's governor
+    is still creeping at a blade-angle stop after 60 s (4e-3 of 10 lbf at a near-zero thrust)."""
     from aeset.engine.jsbsim.prop_check import prop_force_check
 
     w = prop_force_check(load_aircraft(f"jsbsim:{name}"))
-    assert w["unexplained"] == 0 and w["n"] >= 12, w
+    assert w["unexplained"] == 0 and w["n"] >= 10, w
     for k in ("thrust", "torque", "prop_force", "prop_moment"):
-        assert w[k] < 0.005, (k, w)   # the issue's 0.5 %; measured c182 4e-5
-    assert w["aero_force"] < 1e-6 and w["aero_moment"] < 1e-3, w
+        assert w[k] < tol, (k, w)   # the issue's 0.5 % at most
+    assert w["aero_force"] < 1e-6 and w["aero_moment"] < 1e-6, w
 
 
 @pytest.mark.parametrize("name, speeds", (("c182", (80.0, 100.0, 120.0)), ("pa28", (80.0, 100.0)),

@@ -102,6 +102,7 @@ class Oracle:
                         fdm[k] = float(np.broadcast_to(v, (n,))[i])
                 fdm.run_ic()
                 fdm["simulation/models/FGPropagate/enabled"] = 0
+                fdm["propulsion/fuel_freeze"] = 1   # no fuel burnt: the mass and cg stay the file's
                 for _ in range(int(round(settle / fdm.get_delta_t()))):
                     fdm.run()
                 fdm["simulation/models/FGPropagate/enabled"] = 1

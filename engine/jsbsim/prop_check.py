@@ -14,7 +14,7 @@ from .oracle import FT, LBF, Oracle
 ALTITUDES_M = (300.0, 1500.0, 3000.0)
 MACH = (0.08, 0.28)
 THROTTLE_MAX = 0.8
-SETTLE_S = 25.0
+SETTLE_S = 60.0
 FLOOR = 10.0   # lbf, lbf ft: thrust and torque errors are relative to their size or this
 
 
