@@ -190,7 +190,9 @@ def flight_figures(problem, x: np.ndarray, u: np.ndarray) -> dict:
         out["bank"] = out.pop("phi")
         out.pop("theta", None)
         thr = float(u[problem.system.controls.index("throttle")])
-        out["thrust"] = float(np.asarray(ac.thrust(cond.altitude, np.array([out["mach"]]), np.array([thr])))[0])
+        at_state = getattr(ac.model, "thrust_at_state", None)   # a JSBSim engine depends on the whole state
+        out["thrust"] = (at_state(problem, x, u) if at_state is not None else
+                         float(np.asarray(ac.thrust(cond.altitude, np.array([out["mach"]]), np.array([thr])))[0]))
         if not np.isfinite(out["radius"]) or abs(out["turn_rate"]) < 1e-12:
             out["radius"] = None  # straight flight
     margins = {}

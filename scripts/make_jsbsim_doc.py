@@ -280,8 +280,8 @@ mass, JSBSim's standard atmosphere); the reference checks are `tests/test_jsbsim
 - Equilibrium: alphadot = betadot = 0; `aero/cl-squared` is the square of the same state's lift
   coefficient (the fixed point of JSBSim's one-pass lag); ground effect off (h/b from the altitude,
   beyond every table's end); thrust reversers stowed.
-- Configuration (`engine/jsbsim/config.py`): gear up, flaps, speedbrake and spoilers retracted
-  unless set.  `--set flaps_deg=20` (an angle, for models whose FCS gives the flap in degrees),
+- Configuration (`engine/jsbsim/config.py`): retractable gear up (fixed gear down, see below),
+  flaps, speedbrake and spoilers retracted unless set.  `--set flaps_deg=20` (an angle, for models whose FCS gives the flap in degrees),
   `flaps_norm`, `speedbrake`, `spoilers`, `gear` (0..1) set JSBSim's lever commands
   (fcs/flap-cmd-norm, fcs/speedbrake-cmd-norm, fcs/spoiler-cmd-norm, gear/gear-cmd-norm) and the
   model's FCS carries them to the surfaces at steady state; they ride with a section's fixed

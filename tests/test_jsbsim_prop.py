@@ -166,3 +166,22 @@ def test_governed_level_trims_agree_with_jsbsims_trim_at_aesets_blade_angle(name
         assert abs(c["d_elevator"]) < 0.1 * DEG, (kt, c["d_elevator"] / DEG)
         assert abs(c["d_throttle"]) < 0.01, kt
         assert c["rpm"][0] == pytest.approx(c["rpm"][1], rel=1e-3)
+
+
+def test_cli_trim_of_a_propeller_aircraft_reports_its_thrust_and_exports_for_jsbsim(tmp_path):
+    """`aeset trim` of a JSBSim aircraft prints the flight figures (the thrust at the state) and
+    writes JSBSim's initial conditions with the mixture and propeller lever aeset used."""
+    import json
+    import subprocess
+    import sys
+
+    cmd = [sys.executable, "-m", "aeset.engine.cli", "trim", "--aircraft", "jsbsim:c172p", "--system", "full",
+           "--altitude-m", "1524", "--atmosphere", "jsbsim", "--set", "V_kt=100", "--set", "gamma=0",
+           "--set", "turn_rate=0", "--set", "beta=0", "--jsbsim-ic", str(tmp_path / "p.xml")]
+    out = subprocess.run(cmd, capture_output=True, text=True, cwd=tmp_path)
+    assert out.returncode == 0, out.stderr[-2000:]
+    assert "thrust" in out.stdout and "c172 (JSBSim c172p)" in out.stdout
+    script = (tmp_path / "p_run.py").read_text()
+    fcs = json.loads(script.split("FCS = ", 1)[1].split("  # FCS outputs", 1)[0])
+    assert fcs["gear/gear-pos-norm"] == 1.0 and fcs["fcs/advance-pos-norm[0]"] == 1.0
+    assert 0.9 < fcs["fcs/mixture-pos-norm[0]"] <= 1.0   # best power at 5,000 ft (0.952)

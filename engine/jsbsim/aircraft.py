@@ -122,6 +122,16 @@ class JSBSimBuildup:
         F, _ = m.thrust_body(env, u["throttle"])
         return np.linalg.norm(F, axis=0) * LBF
 
+    def thrust_at_state(self, problem, x, u) -> float:
+        """The engines' total thrust (N) at one equilibrium (x, u of the problem's system)."""
+        one = np.ones(1)
+        s = dict(zip(problem.system.states, np.asarray(x, dtype=float)))
+        c = {k: one * v for k, v in zip(problem.system.controls, np.asarray(u, dtype=float))}
+        env, _ = self.env_for(*(one * s[k] for k in ("alpha", "beta", "p", "q", "r")), one * s.get("V", problem.condition.V),
+                              c, problem.condition, problem.aircraft.x_cg - problem.aircraft.x_cg_ref)
+        return sum(float(np.ravel(env.get("propulsion/engine" + (f"[{e.index}]" if e.index else "") + "/thrust-lbs"))[0])
+                   for e in self.m.engines) * LBF
+
 
 def table_ranges(model: JSBSimModel) -> dict[str, tuple[float, float]]:
     """The intersection of the breakpoint ranges of every aerodynamic table per input (SI, rad)."""
@@ -246,8 +256,8 @@ def load_jsbsim(spec: str, interpolation: str = "linear"):
                           "symmetric airframe)")
     lo, hi = m.bindings.limits()
     X = table_ranges(m)
-    for key, span in m.bindings.side.get("region", {}).items():   # the sidecar's region (its note says why)
-        X[key.removesuffix("_deg")] = (math.radians(span[0]), math.radians(span[1]))
+    for var, span in m.bindings.side.get("region", {}).items():   # the sidecar's region (its note says why)
+        X[var.removesuffix("_deg")] = (math.radians(span[0]), math.radians(span[1]))
     _extend_beyond_limits(m, lo, hi, X)
     x_cg = 0.25 + (m.mass.cg_in[0] - m.aero_rp[0]) / 12.0 / m.cbar
     ac = Aircraft(
@@ -274,7 +284,7 @@ def _caveat(m: JSBSimModel) -> str:
     from .config import describe
 
     cfg = describe(m)
-    base = ("JSBSim model: gear up, flaps and speedbrake retracted unless set"
+    base = (f"JSBSim model: {'fixed gear down' if m.gear_down else 'gear up'}, flaps and speedbrake retracted unless set"
             + (f" (configuration: {cfg})" if cfg else "") + ", ground effect off, FCS at steady state with "
             "the surfaces as controls; forces checked against JSBSim 1.3.3")
     if m.bindings.side.get("normalised"):

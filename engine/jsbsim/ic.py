@@ -54,10 +54,16 @@ def fcs_positions(result) -> dict[str, float]:
     out = {"gear/gear-cmd-norm": 0.0, "gear/gear-pos-norm": 0.0}  # aeset's configuration: gear up unless set
     for name in sorted(env.values):
         if name.startswith(("fcs/", "gear/")) and "[" not in name and "cmd" not in name:
-            out[name] = float(np.ravel(env.get(name))[0])
+            if np.isfinite(v := float(np.ravel(env.get(name))[0])):   # a NaN: a mixture no FCS sets
+                out[name] = v
     pos = float(np.ravel(env.get("fcs/throttle-pos-norm"))[0])
     for e in bu.m.engines:
         out[f"fcs/throttle-pos-norm[{e.index}]"] = pos
+        if e.engine.kind in ("piston", "turboprop"):   # the propeller lever forward, the engine's mixture
+            out[f"fcs/advance-pos-norm[{e.index}]"] = 1.0
+            if e.engine.kind == "piston":
+                mix = e.engine.quantity(env, "mixture", env.get("fcs/throttle-pos-norm"), env.values["__cg_in"])
+                out[f"fcs/mixture-pos-norm[{e.index}]"] = float(np.ravel(mix)[0])
     return out
 
 
@@ -125,6 +131,9 @@ def main(seconds=10.0):
     for k, v in FCS.items():
         fdm[k] = v
     fdm["propulsion/set-running"] = -1
+    for k, v in FCS.items():  # set-running puts the mixture lever at 1
+        if "mixture" in k:
+            fdm[k] = v
     fdm.run_ic()
     fdm.get_propulsion().get_steady_state()
     start = state(fdm)

@@ -6,7 +6,7 @@ frame BODY (or AXIAL/NORMAL: X = -A, Z = -N) pass through; ROLL/PITCH/YAW are bo
 about the aero reference point, moved to the cg with M += r x F, r the body arm from cg to RP.
 Thrust acts along each thruster's direction at its location.  At an equilibrium alphadot =
 betadot = 0, ``aero/cl-squared`` is the square of the lift coefficient of the same state (the
-fixed point of JSBSim's one-pass lag), the gear is up and ground effect is off (h/b taken from
+fixed point of JSBSim's one-pass lag), retractable gear is up (fixed gear down), ground effect off (h/b taken from
 the altitude, far beyond every table's last breakpoint).
 English units inside (lbf, ft, slug) as the files are written; ``loads`` returns SI.
 """
