@@ -143,7 +143,10 @@ def compare_governed_trim(ac, h_m: float, vt_mps: float) -> dict:
     fdm = oracle._TRIM_FDMS[str(path)]
     h_ft = h_m / FT
     fdm["ic/h-sl-ft"], fdm["ic/vt-fps"], fdm["ic/lat-geod-deg"], fdm["ic/psi-true-deg"] = h_ft, vt_mps / FT, 0.0, 0.0
-    fdm.run_ic()
+    try:
+        fdm.run_ic()
+    except Exception:   # noqa: BLE001 - JSBSim cannot run the model (fokker50: a property it lacks)
+        return {"aircraft": ac.name, "altitude": h_m, "V": vt_mps, "status": "-", "aeset": None, "jsbsim": None}
     g = (fdm["accelerations/gravity-ft_sec2"] - oracle.OMEGA_EARTH ** 2 * (oracle.EARTH_A_FT + h_ft)) * FT
     fc = FlightCondition.from_speed(h_m, vt_mps, "jsbsim")
     fc = dataclasses.replace(fc, air=dataclasses.replace(fc.air, g=g))
