@@ -116,8 +116,7 @@ class JSBSimModel:
     def _aero(self, aero: Node):
         self.aero_node = aero
         h = aero.first("hysteresis_limits")   # the stall latch on the branch approached from below
-        self.hyst_max = (h.child_number("max") * (math.pi / 180 if h.attrs.get("unit") == "DEG" else 1.0)
-                         if h is not None else math.inf)
+        self.hyst_max = h.child_number("max") * (math.pi / 180 if h.attrs.get("unit") == "DEG" else 1.0) if h else math.inf
         for bad in ("aero_ref_pt_shift_x",):
             if aero.first(bad) is not None:
                 raise aero.first(bad).fail(f"<{bad}> is not supported")
