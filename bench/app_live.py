@@ -52,9 +52,10 @@ RECORDER = r"""() => {
     }
   }).observe(document.body, {subtree: true, childList: true, characterData: true});
   window.__watchThumb = (id) => {
-    const thumb = document.getElementById(id).querySelector('[role=slider]');
-    const push = () => rec.slider.push({value: parseFloat(thumb.getAttribute('aria-valuenow')), t: performance.now()});
-    new MutationObserver(push).observe(thumb, {attributes: true, attributeFilter: ['aria-valuenow']});
+    const root = document.getElementById(id);
+    const push = m => rec.slider.push({value: parseFloat(m[m.length - 1].target.getAttribute('aria-valuenow')),
+                                       t: performance.now()});
+    new MutationObserver(push).observe(root, {attributes: true, subtree: true, attributeFilter: ['aria-valuenow']});
   };
 }"""
 
@@ -131,11 +132,14 @@ def main(argv=None) -> int:
         s = tab.session
         page = tab.page
         page.evaluate(RECORDER)
+        tab.set_folder("Live", True)  # collapsed by default
+        time.sleep(1.0)  # the folder's opening animation
         h = s.live_panel.sliders[args.slider]
         uuid = h._impl.uuid
         page.locator(f"[id='{uuid}']").scroll_into_view_if_needed()
         page.evaluate("id => window.__watchThumb(id)", uuid)
         lo, hi = float(h.min), float(h.max)
+        clicks_before = page.evaluate("() => window.__live.down.length")  # the folder's own click
         ends = [lo + f * (hi - lo) for f in (0.5, 0.8, 0.2, 0.7, 0.3, 0.9)]
         for d in range(args.drags):
             v0, v1 = ends[d % len(ends)], ends[(d + 1) % len(ends)]
@@ -143,7 +147,10 @@ def main(argv=None) -> int:
             s.live_wait(60)
             time.sleep(0.5)  # the last frames reach the page
         rec = page.evaluate("() => window.__live")
-        rows = analyse(rec, 0)
+        if not rec["slider"]:
+            print("no slider values recorded:", {k: len(v) for k, v in rec.items()}, "server steps", s.live_worker.steps,
+                  "x_cg", s.live_values.get(args.slider), file=sys.stderr)
+        rows = analyse(rec, clicks_before)
         session_error = s.message if s.error else ""
         steps, finals = s.live_worker.steps, s.live_worker.finals
         tab.close()
