@@ -1,6 +1,6 @@
-"""The point level in depth: the part of ``Session`` that analyses the clicked point (named modes,
-flight figures, handling-qualities levels), exports its linear model, simulates from it and
-colours the section by handling-qualities level.
+"""The point level: the part of ``Session`` that selects a grid point (a click in the scene or
+from code) and analyses it in depth (named modes, flight figures, handling-qualities levels),
+exports its linear model, simulates from it and colours the section by handling-qualities level.
 
 A simulation is a job that needs the point (``chain.identity("point")``): another click drops
 its result.  Its figure is stored in the chain as "simulation"; its flight is drawn beside the
@@ -15,12 +15,56 @@ from aeset.engine.linear import linear_model
 from aeset.engine.point import point_report, section_point
 from aeset.engine.simulate import simulate
 
+from . import figures, scene
 from .chain import point_text
 from .depth import PERTURBATIONS, depth_html, simulation_figure
 from .panel import COLOURINGS, guarded
 
 
 class PointDepth:
+    @guarded
+    def click_ray(self, origin, direction) -> str:
+        sec = self.section
+        if sec is None:
+            return self.say("no section shown")
+        idx = scene.layout_for(sec).ray_to_index(origin, direction, self.layer)
+        if idx is None:
+            return self.say("the click is off the section")
+        return self.click_point(*idx)
+
+    @guarded
+    def click_point(self, i: int, j: int, k: int | None = None) -> str:
+        """Select grid point (i, j[, k]): its table and (attainable) its spectrum go to the panel."""
+        with self.lock:
+            sec = self.section
+            if sec is None:
+                raise SpecError("no section shown")
+            idx = (int(i), int(j)) if len(sec.shape) == 2 else (int(i), int(j), int(self.layer if k is None else k))
+            if not all(0 <= a < n for a, n in zip(idx, sec.shape)):
+                raise SpecError(f"grid point {idx} is outside the section {sec.shape}")
+            self.chain.set_point(idx)  # a line job through the previous point will be dropped
+            self._clear_line_panel()
+            ident = self.chain.identity("point")
+            self.panel.h_point.content = figures.point_html(sec, idx)
+            attainable = bool(sec.attainable[idx])
+            if attainable:
+                fig = figures.spectrum_figure(sec["eigenvalues"][idx], title="Eigenvalues at the point",
+                                              subtitle=ident.label())
+                self.chain.put_figure("spectrum", ident, fig)
+                self.panel.h_spectrum.figure = fig
+            self.panel.h_spectrum.visible = attainable
+            self._show_depth(sec, idx)
+            self.view.show_point(idx)
+            self.clicks += 1
+            return self.say(f"point {point_text(sec, idx)}: {figures.status_text(sec, idx)}")
+
+    def _clear_point_panel(self) -> None:
+        self.view.clear_point()
+        self.panel.h_point.content = "<small>Click a marker in the scene.</small>"
+        self.panel.h_spectrum.visible = False
+        self.panel.point_tools(False)
+        self.flight.clear()
+
     def _show_depth(self, sec, idx) -> None:
         """The depth of an attainable point in the panel (called under the lock by click_point)."""
         self.panel.point_tools(bool(sec.attainable[idx]))

@@ -16,6 +16,7 @@ from aeset.engine.stability import StabilityClass, mode_table
 from aeset.engine.status import Status
 from aeset.engine.units import display_value
 
+from .legend import boundary_kinds, class_counts, legend_html  # noqa: F401  (the panel's legend)
 from .branch import add_branch_events, add_branch_traces, add_curves, add_stretch_legend
 from .reasons import alternates_html, limit_text
 from .scene import axis_title
@@ -202,46 +203,6 @@ def _wrap(text: str, width: int) -> str:
     return "<br>".join(lines)
 
 
-def boundary_kinds(sec: Section) -> tuple[str, ...]:
-    """The kinds of boundary curve (section) or surface (stack) ``sec`` holds, in CURVE_STYLE order."""
-    have = {c.kind for c in sec.curves} | {s["kind"] for s in sec.surfaces}
-    return tuple(k for k in CURVE_STYLE if k in have)
-
-
-def legend_html(present: dict[str, int] | None = None, *, boundary: bool = False, curves=(), alternates: int = 0) -> str:
-    """The marker legend as inline SVG (class -> shape and colour), with counts if given, and the
-    boundary curves' or surfaces' colours for the ``curves`` kinds shown."""
-    rows = []
-    for c in StabilityClass.classes():
-        n = "" if present is None else f" ({present.get(c.key, 0)})"
-        rows.append(f"<span style='display:inline-block;min-width:48%;font-size:12px'>"
-                    f"{CLASS_STYLE[c.key].svg()} {c.label}{n}</span>")
-    n = "" if present is None else f" ({present.get('unattainable', 0)})"
-    rows.append(f"<span style='display:inline-block;min-width:48%;font-size:12px'>"
-                f"{UNATTAINABLE.svg()} unattainable{n}</span>")
-    if boundary:
-        rows.append("<div style='font-size:12px;margin-top:2px'>boundary, limited by: " + " ".join(
-            f"<span style='color:{_rgb(c)}'>&#9632; {k}</span>" for k, c in LIMIT_COLORS.items()) + "</div>")
-    if curves:
-        rows.append("<div style='font-size:12px;margin-top:2px'>" + " ".join(
-            f"<span style='color:{_rgb(CURVE_STYLE[k][0])};white-space:nowrap'>&#9473;&#9473; {CURVE_STYLE[k][2]}</span>"
-            for k in curves) + "</div>")
-    if alternates:
-        rows.append(f"<div style='font-size:12px;margin-top:2px'><svg width='14' height='14' style='vertical-align:middle'>"
-                    f"<rect x='1' y='1' width='12' height='12' fill='black'/><circle cx='7' cy='7' r='4' fill='white'/>"
-                    f"</svg> another equilibrium found at the point ({alternates}): click it</div>")
-    return "<div>" + "".join(rows) + "</div>"
-
-
-def class_counts(section: Section, layer: int | None = None) -> dict[str, int]:
-    cls, st = section["stability"], section["status"]
-    if layer is not None and cls.ndim == 3:
-        cls, st = cls[:, :, layer], st[:, :, layer]
-    out = {c.key: int(np.sum(cls == c)) for c in StabilityClass.classes()}
-    out["unattainable"] = int(np.sum(st != Status.ATTAINABLE))
-    return out
-
-
 # -- a line ------------------------------------------------------------------------------
 
 def _events_on(fig, events, name, row=None, col=None, *, labels: bool = True):
@@ -251,7 +212,7 @@ def _events_on(fig, events, name, row=None, col=None, *, labels: bool = True):
         color, _, word = EVENT_STYLE.get(e["type"], ("#000", "x", e.get("type", "")))
         kw = dict(row=row, col=col) if row is not None else {}
         if labels:
-            kw.update(annotation_text=word, annotation_position="top", annotation_textangle=-90,
+            kw.update(annotation_text=word, annotation_position="top right", annotation_textangle=-90,
                       annotation_font=dict(size=9, color=color))
         fig.add_vline(x=float(_disp(name, [e["value"]])[0]), line=dict(color=color, width=1, dash="dot"), **kw)
 
@@ -307,13 +268,25 @@ def line_controls_figure(line: Section, *, subtitle: str = "") -> go.Figure:
     if br is not None:
         add_stretch_legend(fig)
     fig.update_xaxes(title_text=axis_title(ax.name), row=rows, col=1)
-    layout = dict(_LAYOUT, margin=dict(l=50, r=10, t=108 + 14 * _title_lines(subtitle), b=40))
-    fig.update_layout(title=dict(_titled("Trim controls along the line", subtitle), y=0.98, yanchor="top"),
+    # above the plot: the legend, two entries a row, then the title and its subtitle lines.  plotly
+    # anchors a title of several lines by its first line (the others hang below it), so the
+    # first line sits the legend's rows plus the subtitle lines above the plot: nothing brushes
+    # anything in a narrow panel (entries in the order added: no legend group stacked in a column)
+    rows = -(-_legend_entries(fig) // 2)
+    lift = 19 * rows + 20 * _title_lines(subtitle) + 6  # a subtitle line takes the title font's line height
+    layout = dict(_LAYOUT, margin=dict(l=50, r=10, t=lift + 30, b=40))
+    fig.update_layout(title=dict(_titled("Trim controls along the line", subtitle), y=1.0, yref="paper",
+                                 yanchor="bottom", pad=dict(b=lift)),
                       showlegend=True,
-                      legend=dict(orientation="h", x=-0.15, xanchor="left", y=1.03, yanchor="bottom",
-                                  font=dict(size=10), itemwidth=30),
+                      legend=dict(orientation="h", x=-0.18, xanchor="left", y=1.0, yanchor="bottom", traceorder="normal",
+                                  font=dict(size=10), itemwidth=30, entrywidth=84, entrywidthmode="pixels"),
                       **layout)
     return fig
+
+
+def _legend_entries(fig) -> int:
+    """How many entries the figure's legend shows (traces with a name and their legend on)."""
+    return len({t.name for t in fig.data if t.name and t.showlegend is not False})
 
 
 def _two_lines(title: str) -> str:

@@ -25,8 +25,8 @@ from aeset.engine.errors import AesetError, SpecError
 from aeset.engine.lines import compute_line
 from aeset.engine.section import Section
 
-from . import figures, scene
-from .chain import Chain, condition_text, point_text
+from . import figures
+from .chain import Chain, condition_text
 from .choose import Choosing
 from .depth_actions import PointDepth
 from .export_actions import Exporting
@@ -230,7 +230,9 @@ class Session(Choosing, PointDepth, Exporting, LiveSteps):
                                                           boundary=bool(self.panel.h_boundary.value),
                                                           curves=figures.boundary_kinds(sec)
                                                           if self.panel.h_curves.value else (),
-                                                          alternates=len(sec.alternates))
+                                                          alternates=len(sec.alternates),
+                                                          limits=self.view.surface_groups if self.panel.h_curves.value
+                                                          else ())
         self.panel.h_info.content = figures.info_html(sec, condition_text(sec))
 
     @guarded
@@ -285,50 +287,6 @@ class Session(Choosing, PointDepth, Exporting, LiveSteps):
             self.chain.put_figure("stability map", self.chain.identity("section"),
                                   figures.stability_map_figure(sec, k))
         return self.say(f"layer {k} highlighted")
-
-    # -- the point level -----------------------------------------------------------------
-    @guarded
-    def click_ray(self, origin, direction) -> str:
-        sec = self.section
-        if sec is None:
-            return self.say("no section shown")
-        idx = scene.layout_for(sec).ray_to_index(origin, direction, self.layer)
-        if idx is None:
-            return self.say("the click is off the section")
-        return self.click_point(*idx)
-
-    @guarded
-    def click_point(self, i: int, j: int, k: int | None = None) -> str:
-        """Select grid point (i, j[, k]): its table and (attainable) its spectrum go to the panel."""
-        with self.lock:
-            sec = self.section
-            if sec is None:
-                raise SpecError("no section shown")
-            idx = (int(i), int(j)) if len(sec.shape) == 2 else (int(i), int(j), int(self.layer if k is None else k))
-            if not all(0 <= a < n for a, n in zip(idx, sec.shape)):
-                raise SpecError(f"grid point {idx} is outside the section {sec.shape}")
-            self.chain.set_point(idx)  # a line job through the previous point will be dropped
-            self._clear_line_panel()
-            ident = self.chain.identity("point")
-            self.panel.h_point.content = figures.point_html(sec, idx)
-            attainable = bool(sec.attainable[idx])
-            if attainable:
-                fig = figures.spectrum_figure(sec["eigenvalues"][idx], title="Eigenvalues at the point",
-                                              subtitle=ident.label())
-                self.chain.put_figure("spectrum", ident, fig)
-                self.panel.h_spectrum.figure = fig
-            self.panel.h_spectrum.visible = attainable
-            self._show_depth(sec, idx)
-            self.view.show_point(idx)
-            self.clicks += 1
-            return self.say(f"point {point_text(sec, idx)}: {figures.status_text(sec, idx)}")
-
-    def _clear_point_panel(self) -> None:
-        self.view.clear_point()
-        self.panel.h_point.content = "<small>Click a marker in the scene.</small>"
-        self.panel.h_spectrum.visible = False
-        self.panel.point_tools(False)
-        self.flight.clear()
 
     # -- the line level ------------------------------------------------------------------
     def _line_axis_name(self) -> str:

@@ -12,8 +12,7 @@ drawn, and a translucent mesh costs twice an opaque one, so (``bench/app_orbit.p
 are opaque; a stack's layers other than the highlighted one are one point cloud each (a dot per
 point, its class colour washed towards white by the Faint slider) instead of glyph meshes; lines
 have a thickness in screen pixels (world-unit lines get a second, antialiasing pass); the
-surfaces are simplified (``surfaces.cluster``).  ``refill_faint`` updates a faint layer's dots
-in place.
+surfaces are simplified (``surfaces.cluster``); ``refill_faint`` refills a layer's dots.
 
 Camera: the section is framed in the part of the canvas that the panel leaves free (the
 panel floats over the right ``PANEL_PX`` pixels), from the canvas size the browser reports.
@@ -66,6 +65,7 @@ class View:
         self.layers: list[dict] = []  # per layer: {"classes": [...], "unattainable": h, "boundary": h}
         self.static: list = []  # frame, ticks, titles
         self.boundaries: list = []  # curve segments (sections) and translucent surfaces (stacks)
+        self.surface_groups: tuple[str, ...] = ()  # the limiting groups of the attainability surface
         self.pick = None
         self.line_handles: list = []
         self.options = ViewOptions()
@@ -152,7 +152,10 @@ class View:
             color, width, _ = CURVE_STYLE[kind]
             self.boundaries.append(sc.add_line_segments(f"/aeset/curves/{kind}", segs, color, thickness=width,
                                                         thickness_units="screen", visible=options.curves))
+        self.surface_groups = ()
         for kind, group, v, f in scene.surface_meshes(section, lay):
+            if group is not None:
+                self.surface_groups += (group,)
             color = CURVE_STYLE[kind][0] if group is None else LIMIT_COLORS.get(group, UNATTAINABLE.color)
             self.boundaries.append(sc.add_mesh_simple(
                 f"/aeset/surfaces/{kind}" + (f"/{group}" if group else ""), v, f, color=scene_mesh_color(color),

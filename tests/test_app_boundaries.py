@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 from aeset.app import figures, scene
-from aeset.app.style import limit_group
+from aeset.app.style import LIMIT_COLORS, limit_group, rgb
 from aeset.app.view import SURFACE_OPACITY
 from conftest import settle  # the explorer and tab fixtures are conftest's
 
@@ -101,9 +101,18 @@ def test_a_stack_shows_translucent_surfaces(tab):  # noqa: F811
     assert {m["name"] for m in meshes} == want
     assert {n.split("/")[3] for n in want} == {x["kind"] for x in s.section.surfaces}
     assert all(abs(m["props"]["opacity"] - SURFACE_OPACITY) < 1e-9 for m in meshes)
+    # the legend gives the colour of each limiting variable the surface is split into, in that colour
+    groups = [n.split("/")[4] for n in want if n.startswith("/aeset/surfaces/attainability/")]
+    assert groups and set(groups) == set(s.view.surface_groups)
+    legend = s.panel.h_legend.content
+    assert "attainability surface, where the trim is limited by" in legend
+    for g in groups:
+        if g in LIMIT_COLORS:
+            assert f"color:{rgb(LIMIT_COLORS[g])};white-space:nowrap'>&#9632; {g}<" in legend, g
     s.panel.h_curves.value = False
     s.set_view()
     assert not any(h.visible for h in s.view.boundaries)
+    assert "limited by" not in s.panel.h_legend.content
 
 
 @pytest.fixture(scope="module")

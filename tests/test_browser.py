@@ -223,6 +223,25 @@ def test_two_tabs_keep_separate_selections(studio):
         b.close()
 
 
+def figure_boxes(tab, prefix: str) -> dict:
+    """Page boxes [x0, y0, x1, y1] of the first displayed plotly figure whose title starts with
+    ``prefix``: the figure, its title text, its legend's entries and its plot area; {} if none."""
+    return tab.page.evaluate("""p => {
+        const box = (el) => { const r = el.getBoundingClientRect(); return [r.left, r.top, r.right, r.bottom]; };
+        for (const g of document.querySelectorAll('.js-plotly-plot')) {
+            const t = g.layout && g.layout.title && g.layout.title.text;
+            if (!t || !t.startsWith(p) || g.offsetParent === null) continue;
+            const title = g.querySelector('.g-gtitle text'), plot = g.querySelector('.bglayer rect, .draglayer .nsewdrag');
+            const entries = [...g.querySelectorAll('.legend .traces')].map(box);
+            if (!title || !entries.length || !plot) return {};
+            const legend = [Math.min(...entries.map(b => b[0])), Math.min(...entries.map(b => b[1])),
+                            Math.max(...entries.map(b => b[2])), Math.max(...entries.map(b => b[3]))];
+            return {figure: box(g), title: box(title), legend: legend, plot: box(plot),
+                    lines: title.querySelectorAll('tspan.line').length || 1};
+        }
+        return {}; }""", prefix)
+
+
 # -- issue 11: what is shown belongs to the selection; feedback where the user looks --------
 
 def visible_plots(tab, prefix: str) -> int:
@@ -329,6 +348,18 @@ def test_a_line_preset_shows_its_host_section_and_form(tab):
     assert tab.page.inner_text("body").count("F-16 (full NASA TP-1538") >= 2
     titles = [h.text for h in tab.session.view.static if getattr(h, "text", "").startswith("F-")]
     assert len(titles) == 1 and "Fig. 6b" in titles[0]  # the scene's title label is the host's
+    # the trim-controls figure in the narrow panel: its title block (3 subtitle lines here), its
+    # two-row legend and its plot area do not overlap (before, the last subtitle line brushed
+    # the legend's first row)
+    tab.layout("line")
+    t0 = time.monotonic()
+    while not (boxes := figure_boxes(tab, "Trim controls along the line")):
+        assert time.monotonic() - t0 < 15, "no trim-controls figure drawn"
+        time.sleep(0.2)
+    assert boxes["lines"] >= 4, boxes  # the title and its subtitle lines
+    assert boxes["title"][3] <= boxes["legend"][1] + 1, boxes
+    assert boxes["legend"][3] <= boxes["plot"][1] + 1, boxes
+    assert boxes["title"][1] >= boxes["figure"][1] - 1, boxes  # not cut off at the top
 
 
 def test_an_error_shows_at_the_button_and_the_field(tab):
