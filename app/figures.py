@@ -18,7 +18,7 @@ from aeset.engine.units import display_value
 
 from .legend import boundary_kinds, class_counts, legend_html  # noqa: F401  (the panel's legend)
 from .branch import add_branch_events, add_branch_traces, add_curves, add_stretch_legend
-from .reasons import alternates_html, limit_text
+from .reasons import alternates_html
 from .scene import axis_title
 from .style import CLASS_STYLE, CURVE_STYLE, EVENT_STYLE, LIMIT_COLORS, UNATTAINABLE, rgb
 
@@ -115,10 +115,8 @@ def point_html(section: Section, index: tuple[int, ...]) -> str:
            ".ae th{text-align:left;border-bottom:1px solid #ccc}</style>")
     coord = ", ".join(f"{a.name} = {display_value(a.name, a.values[i])[0]:.4g}{display_value(a.name, 1)[1]}"
                       for a, i in zip(section.axes, idx))
-    why = limit_text(section, idx)
     parts = [css, f"<div style='font-size:12px'><b>{html.escape(coord)}</b><br>"
-                  f"{html.escape(status_text(section, idx))}"
-                  + (f"<br><span style='color:#555'>{html.escape(why)}</span>" if why else "") + "</div>"]
+                  f"{html.escape(status_text(section, idx))}</div>"]
     if section.attainable[idx]:
         rows = "".join(_fmt_row(n, v) for n, v in zip(section.states, section["x"][idx]))
         rows += "".join(_fmt_row(n, v) for n, v in zip(section.controls, section["u"][idx]))

@@ -1,5 +1,6 @@
-"""The point panel's words for why a point is what it is: the limit beside what the trim
-needed, and the other equilibria found at a grid point.  Pure: Section -> text/HTML."""
+"""The point panel's words for the other equilibria found at a grid point.  Pure: Section ->
+HTML.  (Why a point is unattainable, the limit beside what the trim needed or reached, is the
+engine's one sentence: ``Section.reason``, ``aeset.engine.status.limit_phrase``.)"""
 from __future__ import annotations
 
 import html
@@ -18,32 +19,6 @@ def _fmt_row(name: str, value: float) -> str:
     if abs(v) < 1e-12:  # a trim's round-off reads as 0
         v = 0.0
     return f"<tr><td>{html.escape(name)}</td><td style='text-align:right'>{v:.4g}</td><td>{unit.strip()}</td></tr>"
-
-
-def limit_text(section: Section, index) -> str:
-    """For a point stopped by a limit: the limit itself beside what the trim needed or reached,
-    so '59.74 deg' never reads as the rudder's limit; '' when there is nothing to add."""
-    idx = tuple(int(i) for i in index)
-    k = int(section["limit"][idx]) if "limit" in section.data else -1
-    lo, hi = section.attrs.get("region_lower"), section.attrs.get("region_upper")
-    if section.attainable[idx] or k < 0 or lo is None or hi is None:
-        return ""
-    names = section.states + section.controls
-    name, side = names[k], int(section["limit_side"][idx])
-    bound = float(hi[k] if side > 0 else lo[k])
-    v, unit = display_value(name, float(section["limit_value"][idx]))
-    b, _ = display_value(name, bound)
-    word = "max" if side > 0 else "min"
-    what = "control" if k >= len(section.states) else "state"
-    beyond = v > b if side > 0 else v < b
-    if abs(v - b) <= 1e-9 * max(1.0, abs(b)):
-        return (f"{name}: at its {word} of {b:.4g}{unit}, on the edge of the {'controls' if what == 'control' else 'data'}"
-                "' range: attainable means strictly inside")
-    if beyond:
-        needs = "the trim needs" if what == "control" else "the trim reaches"
-        return f"{name}: {needs} {v:.4g}{unit}, beyond its {word} of {b:.4g}{unit}"
-    return (f"{name}: the solver stopped at {v:.4g}{unit}, inside its {word} of {b:.4g}{unit}; "
-            f"it left the region on its way there (no trim inside the limits was found)")
 
 
 def alternates_html(section: Section, index) -> str:
@@ -74,4 +49,4 @@ def alternates_html(section: Section, index) -> str:
     return "".join(out)
 
 
-__all__ = ["limit_text", "alternates_html"]
+__all__ = ["alternates_html"]

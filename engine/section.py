@@ -21,7 +21,7 @@ from .layout import VARIABLES
 from .safe_io import atomic_write
 from .section_checks import USERBLOCK, SectionSchemaError, check_file_shapes, check_section, seal, verify_file
 from .stability import CLASS_NAMES, StabilityClass, classify
-from .status import LIMITED_STATUSES, STATUS_NAMES, Status, describe
+from .status import LIMITED_STATUSES, STATUS_NAMES, Status, describe, hard_stop
 
 FORMAT = layout.FORMAT
 FORMAT_V1 = "aeset-section/1"  # axes under /axes, complex as HDF5 compound: read, never written
@@ -87,9 +87,20 @@ class Section:
     def reason(self, index: tuple[int, ...]) -> str:
         """One line for the grid point: its class if attainable, else why not (``status.describe``)."""
         idx = tuple(int(i) for i in index)
-        return describe(self.states + self.controls, int(self.data["status"][idx]), int(self.data["limit"][idx]),
-                        int(self.data["limit_side"][idx]), float(self.data["limit_value"][idx]),
-                        int(self.data["stability"][idx]))
+        names = self.states + self.controls
+        k, side = int(self.data["limit"][idx]), int(self.data["limit_side"][idx])
+        extra = {}
+        lo, hi = self.attrs.get("region_lower"), self.attrs.get("region_upper")
+        if k >= 0 and lo is not None and hi is not None:
+            # the side from the value (files made before trim._mark_limit placed a value exactly on
+            # its max on the min side)
+            side = 1 if float(self.data["limit_value"][idx]) > 0.5 * (lo[k] + hi[k]) else -1
+            tol = float((self.attrs.get("options") or {}).get("residual_tol", 1e-9))
+            res = self.data["residual_norm"][idx] if "residual_norm" in self.data else np.nan
+            extra = dict(bound=float((hi if side > 0 else lo)[k]), hard=hard_stop(names[k], side),
+                         converged=bool(res <= tol) if np.isfinite(res) else None)
+        return describe(names, int(self.data["status"][idx]), k, side, float(self.data["limit_value"][idx]),
+                        int(self.data["stability"][idx]), **extra)
 
     def counts(self) -> dict:
         st = self.data["status"]

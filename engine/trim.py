@@ -29,7 +29,7 @@ from .equations import REDUCED, Dynamics, System
 from .errors import SpecError
 from .stability import class_name
 from .status import (ATTAINABLE, CONTROL_SATURATED, NOT_CONVERGED, SINGULAR_JACOBIAN, STATE_OUTSIDE,  # noqa: F401
-                     STATUS_NAMES, Status, describe)  # STATUS_NAMES, CONTROL_SATURATED: re-exported
+                     HARD_STOPS, STATUS_NAMES, Status, describe)  # STATUS_NAMES, CONTROL_SATURATED: re-exported
 from .linearise import (KINK, KINK_CLASS_CHANGE, NONSMOOTH_NAMES, SMOOTH, empty_linearization,  # noqa: F401
                         fill_linearization, linearize, nonsmooth)
 from .validity import check_options, check_trim_request
@@ -99,8 +99,15 @@ class TrimBatch:
         return self.status == ATTAINABLE
 
     def reason(self, i: int) -> str:
-        return describe(self.system.states + self.system.controls, int(self.status[i]), int(self.limit[i]),
-                        int(self.limit_side[i]), float(self.limit_value[i]), int(self.stability[i]))
+        names = self.system.states + self.system.controls
+        k, side = int(self.limit[i]), int(self.limit_side[i])
+        extra = {}
+        if self.problem is not None and k >= 0:
+            extra = dict(bound=float((self.problem.upper if side > 0 else self.problem.lower)[k]),
+                         converged=bool(self.converged[i]),
+                         hard=_finite((self.problem.hard_upper if side > 0 else self.problem.hard_lower)[k]))
+        return describe(names, int(self.status[i]), k, side, float(self.limit_value[i]), int(self.stability[i]),
+                        **extra)
 
     def point(self, i: int) -> "TrimResult":
         return TrimResult(batch=self, index=i)
@@ -203,8 +210,7 @@ class TrimProblem:
             "theta": (-math.pi / 2, math.pi / 2),
             "phi": (-math.pi, math.pi),
         }
-        # where the equations themselves break down (sec beta, tan theta, 1/V): never step past
-        hard = {"beta": (-1.4, 1.4), "theta": (-1.5, 1.5), "V": (1.0, np.inf), "alpha": (-1.5, 1.5)}
+        hard = HARD_STOPS  # where the equations themselves break down: never step past
         for i, s in enumerate(system.states):
             lo[i], hi[i] = bounds[s]
             if s in hard:
@@ -317,7 +323,7 @@ class TrimProblem:
             over = np.maximum((za - stop_hi) / rng, (stop_lo - za) / rng)
             out = (np.max(over, axis=1) > 0) & ~bad
             if np.any(out):
-                _mark_limit(self.system, active[out], za[out], over[out], za[out] > stop_hi,
+                _mark_limit(self.system, active[out], za[out], over[out], za[out] > self.lower + 0.5 * rng,
                             status, limit, side, limit_value)
             done = (factor >= 1.0) & (rel < options.step_tol) & ~bad & ~out
             converged_idx.append(active[done])
@@ -334,7 +340,7 @@ class TrimProblem:
             status[conv[ok & inside]] = ATTAINABLE
             sat = ok & ~inside
             if np.any(sat):
-                _mark_limit(self.system, conv[sat], zc[sat], excess[sat], zc[sat] > self.upper,
+                _mark_limit(self.system, conv[sat], zc[sat], excess[sat], zc[sat] > self.lower + 0.5 * rng,
                             status, limit, side, limit_value)
         stopped = np.setdiff1d(np.arange(N), conv)
         if stopped.size:
@@ -353,8 +359,14 @@ class TrimProblem:
                          lin["stability"], converged, lin["nonsmooth"], problem=self)
 
 
+def _finite(v) -> float | None:
+    return float(v) if np.isfinite(v) else None
+
+
 def _mark_limit(system, idx, z, excess, above, status, limit, side, limit_value):
-    """Record the variable furthest outside its interval for each point of idx."""
+    """Record the variable furthest outside its interval for each point of idx.  ``above``:
+    each variable is on the max side of its interval (above its middle; a value exactly on its
+    max is there too, which ``z > upper`` missed)."""
     j = np.argmax(excess, axis=1)
     rows = np.arange(idx.size)
     n = system.n

@@ -1,6 +1,8 @@
 """Figure builders (app/figures.py): pure functions from engine results to plotly figures."""
 import re
 
+import html
+
 import numpy as np
 import pytest
 
@@ -197,13 +199,12 @@ def test_a_limited_point_names_its_limit_beside_what_the_trim_needed():
     hits = np.argwhere((sec["status"] == Status.CONTROL_SATURATED) & (sec["limit"] >= 0))
     assert len(hits)
     for idx in map(tuple, hits[:: max(1, len(hits) // 20)]):
-        k, side = int(sec["limit"][idx]), int(sec["limit_side"][idx])
-        bound = (sec.attrs["region_upper"] if side > 0 else sec.attrs["region_lower"])[k]
-        text = figures.limit_text(sec, idx)
-        assert text.startswith(f"{names[k]}: ")
-        assert f"{bound / DEG:.4g} deg" in text and f"{sec['limit_value'][idx] / DEG:.4g} deg" in text
-        assert text in figures.point_html(sec, idx)
-    assert figures.limit_text(sec, tuple(np.argwhere(sec.attainable)[0])) == ""
+        k, v = int(sec["limit"][idx]), float(sec["limit_value"][idx])
+        bound = (sec.attrs["region_upper"] if v > 0 else sec.attrs["region_lower"])[k]
+        text = figures.status_text(sec, idx)
+        assert f"{names[k]} " in text and f"{'max' if v > 0 else 'min'} of {bound / DEG:.4g} deg" in text, text
+        assert f"{v / DEG:.4g} deg" in text
+        assert html.escape(text) in figures.point_html(sec, idx)
 
 
 def test_exported_figures_label_events_and_keep_the_legend_inside(section, line):

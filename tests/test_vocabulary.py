@@ -37,6 +37,58 @@ def test_describe_names_the_status_the_variable_and_the_value():
     assert describe(NAMES, Status.NOT_CONVERGED, -1, 0, np.nan) == "unattainable: not converged"
 
 
+def test_a_reason_says_which_limit_stopped_the_trim_with_both_numbers():
+    """Issue 11.8: 'state outside, alpha at its max limit (87.18 deg)' for an F-16 grid point at
+    alpha 87.18 deg where X goes to 90 deg.  What stops it is the solver's hard stop for alpha
+    (1.5 rad = 85.94 deg, trim.HARD_STOPS), not X's max: the reason says so, with the value, the
+    stop and the data's max.  Each kind of limit reads with the bound beside the value."""
+    from aeset.engine.status import HARD_STOPS, limit_phrase
+
+    a = limit_phrase("alpha", +1, 87.18 * DEG, 90 * DEG, converged=False, hard=HARD_STOPS["alpha"][1])
+    assert a == ("alpha reached 87.18 deg, past 85.94 deg, where the solver stops following alpha "
+                 "(its max in the data is 90 deg): no trim found")
+    assert limit_phrase("rudder", +1, 62.02 * DEG, 30 * DEG, converged=True) == \
+        "rudder needs 62.02 deg, beyond its max of 30 deg"
+    assert limit_phrase("rudder", -1, -74.0 * DEG, -30 * DEG, converged=False).startswith(
+        "rudder reached -74 deg before Newton converged, beyond its min of -30 deg")
+    assert limit_phrase("beta", +1, 30 * DEG, 30 * DEG, converged=True).startswith("beta is at its max of 30 deg, the edge")
+    # the one line of a point says it too; without the bound it keeps the short form
+    assert describe(NAMES, Status.STATE_OUTSIDE, 3, +1, 87.18 * DEG, bound=90 * DEG, converged=False,
+                    hard=1.5) == "unattainable: state outside, " + a
+    assert describe(NAMES, Status.STATE_OUTSIDE, 3, +1, 87.18 * DEG) == \
+        "unattainable: state outside, alpha beyond its max (87.18 deg)"
+
+
+def test_the_f16_alpha_87_point_is_stopped_by_the_solver_not_by_x():
+    """The numbers of the reason checked against the engine: the bundled F-16 Fig. 6a point at
+    alpha 87.18 deg, re-trimmed now, stops with alpha past the hard stop and inside X."""
+    from aeset.engine.aircraft import DATA_DIR
+    from aeset.engine.compute import Grid
+    from aeset.engine.section import Section
+    from aeset.engine.status import HARD_STOPS
+    from aeset.engine.trim import TrimOptions
+
+    sec = Section.load(DATA_DIR / "sections" / "f16-fig6a.h5")
+    a = sec.axes[0].values
+    i = int(np.argmin(np.abs(a - 87.18 * DEG)))
+    assert abs(a[i] / DEG - 87.18) < 0.01
+    idx = (i, sec.shape[1] // 2)
+    text = sec.reason(idx)
+    assert sec["status"][idx] == Status.STATE_OUTSIDE and sec.states[int(sec["limit"][idx])] == "alpha", text
+    hard, x_max = HARD_STOPS["alpha"][1], sec.attrs["region_upper"][3]
+    assert x_max / DEG == pytest.approx(90.0) and hard < a[i] < x_max
+    assert f"past {hard / DEG:.4g} deg, where the solver stops following alpha" in text
+    assert f"its max in the data is {x_max / DEG:.4g} deg" in text and "87.18 deg" in text
+    # the engine, now: the same point trimmed again stops the same way, at the same value
+    from aeset.engine.compute import SectionSpec, resolve_aircraft
+    spec = SectionSpec.from_dict(sec.attrs["spec"])
+    grid = Grid(spec, resolve_aircraft(spec))
+    flat = int(np.ravel_multi_index(idx, sec.shape))
+    r = grid.solve(np.array([flat]), None, TrimOptions())
+    assert int(r["status"][0]) == Status.STATE_OUTSIDE and int(r["limit"][0]) == 3 and int(r["limit_side"][0]) == 1
+    assert hard < r["limit_value"][0] <= x_max
+
+
 def _one_of_each() -> Section:
     """A 3 x 3 section holding every stability class once, then unattainable points."""
     classes = [int(c) for c in StabilityClass.classes()]
@@ -59,7 +111,7 @@ def test_section_reason_is_the_trim_sentence():
     for idx in np.ndindex(sec.shape):
         d = sec.data
         expected = describe(NAMES, d["status"][idx], d["limit"][idx], d["limit_side"][idx], d["limit_value"][idx],
-                            d["stability"][idx])
+                            d["stability"][idx])  # no region in the attrs: the short form
         assert sec.reason(idx) == expected == figures.status_text(sec, idx)
     assert sec.reason((0, 0)) == "attainable, stable"
     assert sec.reason((sec.shape[0] - 1, sec.shape[1] - 1)).startswith("unattainable: control saturated, rudder")
