@@ -4,7 +4,8 @@
 
 One explorer and one headless system Chromium tab (``aeset.app.studio.Studio``).  For each grid
 (an f16-sl reduced alpha x beta section of N x N points, or a stack of them over omega_v;
-computed once, cached) the scene is drawn two ways in the same browser, one after the other:
+computed once, cached) the scene is drawn two ways in the same browser, one after the other (both with the unattainable
+dots, the tick labels and the title):
 
 - 'before': the scene as the explorer drew it before this renderer (drawn here by
   ``draw_before``): glyph meshes on every layer, the layers other than the highlighted one
@@ -17,7 +18,8 @@ computed once, cached) the scene is drawn two ways in the same browser, one afte
 Each is measured twice: ``render ms``, the median time of one synchronous render of the whole
 scene in the page (three.js ``render`` + a 1-pixel read-back, the camera turned a little
 between renders: the drawing cost itself, least disturbed by other load), and ``fps``, the
-animation frames per second while a real mouse drag orbits the camera for a few seconds.
+frames drawn per second (the renderer's render calls; the page draws on demand) while a real
+mouse drag orbits the camera for a few seconds.
 Prints a table, the ratio now/before per grid, and the grids at or above the smooth threshold
 (default 15 fps) per way.
 """
@@ -45,15 +47,19 @@ def spec_for(n: int, layers: int = 0):
                        fixed=() if layers else (("omega_v", 0.0),), altitude=5000.0, mach=0.4)
 
 
-COUNT_FRAMES = """() => { window.__aeFrames = []; window.__aeRun = true;
-    const f = (t) => { window.__aeFrames.push(t); if (window.__aeRun) requestAnimationFrame(f); };
-    requestAnimationFrame(f); }"""
-STOP_FRAMES = "() => { window.__aeRun = false; return window.__aeFrames; }"
+# frames that drew the scene: the page renders on demand (react-three-fiber frameloop="demand"),
+# so an animation frame without a camera change draws nothing; the renderer's render() calls are
+# counted instead (the renderer is caught by RENDER_SETUP)
+COUNT_FRAMES = """() => { window.__aeFrames = []; const r = window.__aeRenderer;
+    window.__aeRender = r.render; r.render = function (s, c) { window.__aeFrames.push(performance.now());
+        return window.__aeRender.call(r, s, c); }; }"""
+STOP_FRAMES = """() => { const r = window.__aeRenderer; r.render = window.__aeRender; return window.__aeFrames; }"""
 
 
 def orbit(tab, seconds: float) -> dict:
-    """Drag the mouse across the canvas for ``seconds`` (orbit), counting animation frames."""
+    """Drag the mouse across the canvas for ``seconds`` (orbit), counting the frames drawn."""
     page = tab.page
+    page.evaluate(RENDER_SETUP)
     box = tab.scene_box()
     cx, cy = box["x"] + box["width"] / 2, box["y"] + box["height"] / 2
     cam0 = np.array(tab.session.client.camera.position, dtype=float)
@@ -102,7 +108,7 @@ def draw_before(session, sec, title: str) -> list:
     """The scene of ``sec`` as the explorer drew it before (see the module docstring): the
     session's view is emptied and these nodes drawn in its place; returns their handles."""
     from aeset.app import scene
-    from aeset.app.style import CURVE_STYLE, FRAME_COLOR, marker_mesh, scene_mesh_color
+    from aeset.app.style import CURVE_STYLE, FRAME_COLOR, UNATTAINABLE, marker_mesh, scene_mesh_color
     from aeset.app.view import ViewOptions
 
     view, sc = session.view, session.client.scene
@@ -121,6 +127,11 @@ def draw_before(session, sec, title: str) -> list:
                                               color=scene_mesh_color(m.color), opacity=0.25 if k else None,
                                               side="double", flat_shading=True, cast_shadow=False,
                                               receive_shadow=False))
+            pts = scene.unattainable_points(sec, lay, k)
+            if len(pts):
+                out.append(sc.add_point_cloud(f"/before/L{k}/unattainable", pts.astype(np.float32), UNATTAINABLE.color,
+                                              point_size=0.5 * r, point_shape="circle", point_shading="flat",
+                                              visible=k == 0))
         for kind, segs in scene.curve_segments(sec, lay):
             color, width, _ = CURVE_STYLE[kind]
             out.append(sc.add_line_segments(f"/before/curves/{kind}", segs, color, thickness=0.1 * width * r))
