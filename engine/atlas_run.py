@@ -126,17 +126,23 @@ def _sigint_ignored():
 def start_local_cluster(n: int):
     """A LocalCluster of ``n`` single-threaded worker processes (which ignore SIGINT: see above).
 
-    Two of Dask's defaults for workers are turned off, as they only cost the tasks time:
-    - the statistical profiler, whose thread samples the running task's stack every 10 ms (a task
-      is one long call into the engine, so its profile tells nothing);
-    - ``MALLOC_TRIM_THRESHOLD_=65536``, which also fixes glibc's mmap threshold, so every numpy
-      temporary over 128 KiB is mapped and unmapped afresh: five times the page faults of a
-      serial run (about 79 000 against 16 000 for the bench's 9 sections)."""
+    Some of Dask's defaults only cost the tasks time here (every core runs a worker, and this
+    process holds the scheduler and the nannies):
+    - the workers' statistical profiler, whose thread samples the running task's stack every
+      10 ms (a task is one long call into the engine, so its profile tells nothing): off;
+    - ``MALLOC_TRIM_THRESHOLD_=65536`` for the workers, which also fixes glibc's mmap threshold, so
+      every numpy temporary over 128 KiB is mapped and unmapped afresh: five times the page
+      faults of a serial run (about 79 000 against 16 000 for the bench's 9 sections): not set;
+    - the event-loop health tick of every scheduler, nanny and worker (20 ms; it only feeds the
+      "event loop was unresponsive" warning) every 500 ms, and the dashboard's system monitor
+      every 2 s instead of 0.5 s: an idle 2-worker cluster then costs about 25 ms of CPU a second
+      instead of 65 ms."""
     import dask
     from distributed import LocalCluster
 
     settings = {"distributed.worker.profile.enabled": False,
-                "distributed.nanny.pre-spawn-environ.MALLOC_TRIM_THRESHOLD_": None}
+                "distributed.nanny.pre-spawn-environ.MALLOC_TRIM_THRESHOLD_": None,
+                "distributed.admin.tick.interval": "500ms", "distributed.admin.system-monitor.interval": "2s"}
     with _sigint_ignored(), dask.config.set(settings):
         return LocalCluster(n_workers=n, threads_per_worker=1, processes=True, dashboard_address=":0",
                             silence_logs=logging.ERROR)
