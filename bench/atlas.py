@@ -7,6 +7,10 @@ Prints the three times and, against the serial run of the same process:
 - per-task overhead on 1 worker: (1-worker task phase - serial time) / tasks, as a fraction of the
   mean serial task (the issue's aim: at most 10 %), in wall time and in CPU time (this process's
   plus the workers', asked before and after; independent of the machine's other load);
+- from CPU time, the most 2 workers could reach on 2 otherwise idle cores: serial CPU / half the
+  2-worker run's CPU (on a 2-core machine the client process, with the scheduler and the
+  nannies, shares the 2 cores with the 2 workers; two busy workers on shared cores also cost
+  more CPU each than one);
 then times one 40 x 40 x 20 stack (Omega_V -150..150 deg/s) serially and estimates a 20 x 20 Mach x
 altitude envelope of such stacks on 1, 16 and 256 workers from it:
     T(W) = ceil(400 / W) * t_stack * (1 + overhead)        (cluster start not included).
@@ -70,6 +74,10 @@ def main(write_readme: bool, repeat: int = 2) -> dict:
           f"{100 * overhead / t_task:.1f} % of a task (aim <= 10 %)")
     print(f"speed-up on 2 workers: {speedup:.2f}x for the tasks (aim >= 1.7x), {speedup_total:.2f}x with the "
           f"cluster start")
+    # what 2 workers could reach on 2 otherwise idle cores, from CPU time alone: the serial CPU over
+    # half the 2-worker run's (client + workers), i.e. perfect balance and no waiting
+    cpu_speedup = cpu["serial"] / (cpu["2 workers"] / 2)
+    print(f"from CPU time: at most {cpu_speedup:.2f}x on 2 idle cores (serial CPU / half the 2-worker run's CPU)")
     stack = SectionSpec("f16-sl", "reduced", RED, base.axes + (AxisSpec("omega_v", -150 * DEG, 150 * DEG, 20),))
     t = time.perf_counter()
     compute(stack)
@@ -87,6 +95,7 @@ def main(write_readme: bool, repeat: int = 2) -> dict:
            "stack_s": round(t_stack, 3), "envelope_estimate_s": {str(w): round(s, 1) for w, s in estimate.items()},
            "cpu_s": {k: round(v, 3) for k, v in cpu.items()}, "cpu_overhead_s": round(cpu_overhead, 4),
            "cpu_overhead_fraction": round(cpu_overhead * n / cpu["serial"], 4),
+           "cpu_speedup_2_workers": round(cpu_speedup, 3),
            "load_average": [round(load0, 2), round(load1, 2)], "cores": os.cpu_count(), "repeat": repeat}
     if write_readme:
         _write_readme(out)
@@ -138,7 +147,8 @@ def _write_readme(o: dict) -> None:
             f"{o['speedup_2_workers']:.2f}x for the tasks ({o['speedup_2_workers_with_start']:.2f}x with the start); "
             f"per-task overhead of Dask {1000 * o['overhead_s']:.0f} ms, {100 * o['overhead_fraction']:.1f} % of a task "
             f"in wall time, {1000 * o['cpu_overhead_s']:.0f} ms ({100 * o['cpu_overhead_fraction']:.1f} %) in CPU time "
-            f"(client and workers; the other load on the machine does not enter it). "
+            f"(client and workers; the other load on the machine does not enter it), and from CPU time 2 workers "
+            f"could reach at most {o['cpu_speedup_2_workers']:.2f}x on 2 idle cores. "
             f"A 40 x 40 x 20 stack took {o['stack_s']:.2f} s, so a 20 x 20 Mach x altitude envelope of them "
             f"(400 tasks) would take about {_hms(e['1'])} on 1 worker, {_hms(e['16'])} on 16 and {_hms(e['256'])} "
             f"on 256 (ceil(400 / workers) rounds of one stack plus the measured overhead; cluster start and "

@@ -131,12 +131,11 @@ def start_local_cluster(n: int):
     - the workers' statistical profiler, whose thread samples the running task's stack every
       10 ms (a task is one long call into the engine, so its profile tells nothing): off;
     - ``MALLOC_TRIM_THRESHOLD_=65536`` for the workers, which also fixes glibc's mmap threshold, so
-      every numpy temporary over 128 KiB is mapped and unmapped afresh: five times the page
-      faults of a serial run (about 79 000 against 16 000 for the bench's 9 sections): not set;
+      every numpy temporary over 128 KiB is mapped and unmapped afresh (several times the page
+      faults of a serial run, counted with getrusage): not set;
     - the event-loop health tick of every scheduler, nanny and worker (20 ms; it only feeds the
       "event loop was unresponsive" warning) every 500 ms, and the dashboard's system monitor
-      every 2 s instead of 0.5 s: an idle 2-worker cluster then costs about 25 ms of CPU a second
-      instead of 65 ms."""
+      every 2 s instead of 0.5 s: an idle cluster then costs about half the CPU."""
     import dask
     from distributed import LocalCluster
 
