@@ -65,12 +65,10 @@ def _title_lines(subtitle: str) -> int:
     return len(_subtitle_lines(subtitle)) if subtitle else 0
 
 
-def spectrum_figure(eigenvalues, *, title: str = "Eigenvalues", subtitle: str = "") -> go.Figure:
-    """Eigenvalues in the complex plane with the unstable half-plane shaded.
-
-    Trace 0 holds exactly ``eigenvalues`` (x real, y imaginary, 1/s), in their order; the
-    hover text gives each mode's natural frequency and damping ratio.  ``subtitle`` names
-    what it was made for (aircraft, condition, point)."""
+def spectrum_parts(eigenvalues):
+    """The data-dependent parts of the spectrum figure: the finite eigenvalues, their hover texts
+    (natural frequency, damping ratio) and colours (unstable red), and the axis half-ranges
+    (real, imaginary) that frame them."""
     ev = np.asarray(eigenvalues, dtype=complex).ravel()
     ev = ev[np.isfinite(ev)]
     hover = []
@@ -79,14 +77,24 @@ def spectrum_figure(eigenvalues, *, title: str = "Eigenvalues", subtitle: str = 
         zeta = -lam.real / wn if wn > 0 else float("nan")
         hover.append(f"{lam.real:.4g} {'+' if lam.imag >= 0 else '-'} {abs(lam.imag):.4g}j<br>"
                      f"wn = {wn:.4g} rad/s, zeta = {zeta:.3g}")
-    unstable = ev.real > 1e-9
+    colours = np.where(ev.real > 1e-9, "#d62728", "#1f77b4").tolist()
+    span = max(1.0, float(np.max(np.abs(ev))) * 1.15) if ev.size else 1.0
+    xr = max(1.0, float(np.max(np.abs(ev.real))) * 1.2) if ev.size else 1.0
+    return ev, hover, colours, xr, span
+
+
+def spectrum_figure(eigenvalues, *, title: str = "Eigenvalues", subtitle: str = "") -> go.Figure:
+    """Eigenvalues in the complex plane with the unstable half-plane shaded.
+
+    Trace 0 holds exactly ``eigenvalues`` (x real, y imaginary, 1/s), in their order; the
+    hover text gives each mode's natural frequency and damping ratio.  ``subtitle`` names
+    what it was made for (aircraft, condition, point)."""
+    ev, hover, colours, xr, span = spectrum_parts(eigenvalues)
     fig = go.Figure()
     fig.add_trace(go.Scatter(x=ev.real, y=ev.imag, mode="markers", name="eigenvalues", hovertext=hover,
                              hoverinfo="text",
                              marker=dict(symbol="x", size=11, line=dict(width=2),
-                                         color=np.where(unstable, "#d62728", "#1f77b4").tolist())))
-    span = max(1.0, float(np.max(np.abs(ev))) * 1.15) if ev.size else 1.0
-    xr = max(1.0, float(np.max(np.abs(ev.real))) * 1.2) if ev.size else 1.0
+                                         color=colours)))
     fig.add_shape(type="rect", x0=0, x1=xr, y0=-span, y1=span, fillcolor="rgba(214,39,40,0.10)",
                   line=dict(width=0), layer="below")
     fig.add_vline(x=0, line=dict(color="#888", width=1))

@@ -22,18 +22,9 @@ def spectrum_base(title: str = "Eigenvalues at the point") -> dict:
 
 def spectrum_dict(base: dict, eigenvalues, title: str, subtitle: str) -> dict:
     """``base`` with the data of ``figures.spectrum_figure(eigenvalues, title=title, subtitle=subtitle)``."""
-    ev = np.asarray(eigenvalues, dtype=complex).ravel()
-    ev = ev[np.isfinite(ev)]
-    hover = []
-    for lam in ev:
-        wn = abs(lam)
-        zeta = -lam.real / wn if wn > 0 else float("nan")
-        hover.append(f"{lam.real:.4g} {'+' if lam.imag >= 0 else '-'} {abs(lam.imag):.4g}j<br>"
-                     f"wn = {wn:.4g} rad/s, zeta = {zeta:.3g}")
-    span = max(1.0, float(np.max(np.abs(ev))) * 1.15) if ev.size else 1.0
-    xr = max(1.0, float(np.max(np.abs(ev.real))) * 1.2) if ev.size else 1.0
+    ev, hover, colours, xr, span = figures.spectrum_parts(eigenvalues)
     trace = dict(base["data"][0], x=ev.real.tolist(), y=ev.imag.tolist(), hovertext=hover)
-    trace["marker"] = dict(trace["marker"], color=np.where(ev.real > 1e-9, "#d62728", "#1f77b4").tolist())
+    trace["marker"] = dict(trace["marker"], color=colours)
     lay = dict(base["layout"])
     lay["shapes"] = [dict(lay["shapes"][0], x1=xr, y0=-span, y1=span)] + list(lay["shapes"][1:])
     lay["annotations"] = [dict(lay["annotations"][0], x=xr, y=span)] + list(lay["annotations"][1:])
