@@ -228,29 +228,36 @@ def random_states(ac, rng, n):
     return a, b, mach, p, q, r, u
 
 
+def sampled_states(ac, rng, per_altitude: int, mach: float, sampler, altitudes=ALTITUDES_M):
+    """For each of ``altitudes`` (m): ``per_altitude`` random states from ``sampler(ac, rng, n)``
+    (a, b, mach, p, q, r, u) at the condition of that altitude (``mach`` sets only the
+    atmosphere's reference), with aeset's environment and its body-axis aerodynamic and thrust
+    forces and moments there: yields (h, fc, (a, b, p, q, r, V), env, (F, M), (Ft, Mt))."""
+    from ..atmosphere import FlightCondition
+
+    bu = ac.model
+    for h in altitudes:
+        fc = FlightCondition.from_mach(h, mach, "jsbsim")
+        a, b, mach_s, p, q, r, u = sampler(ac, rng, per_altitude)
+        V = mach_s * fc.air.a
+        controls = {"elevator": u[:, 0], "aileron": u[:, 1], "rudder": u[:, 2], "throttle": u[:, 3]}
+        env, _ = bu.env_for(a, b, p, q, r, V, controls, fc, 0.0)
+        yield h, fc, (a, b, p, q, r, V), env, bu.m.aero_body(env), bu.m.thrust_body(env, u[:, 3])
+
+
 def force_check(ac, seed: int = 12, per_altitude: int = 100) -> dict:
     """aeset's body-axis aerodynamic and thrust forces and moments against JSBSim's at
     ``per_altitude`` random states at each of ALTITUDES_M.  Returns the largest |difference|
     over qS (forces) and qSb, qSc, qSb (moments): keys aero_force, aero_moment, thrust_force,
     thrust_moment, and n (states checked).  JSBSim is given the FCS outputs aeset computed."""
-    from ..atmosphere import FlightCondition
-
-    bu = ac.model
-    m = bu.m
+    m = ac.model.m
     orc = Oracle(m.path, len(m.engines), stepped=any(e.engine.kind == "rocket" for e in m.engines),
                  gear=1.0 if m.gear_down else 0.0, hyst_max=m.hyst_max)
     rng = np.random.default_rng(seed)
     worst = dict.fromkeys(("aero_force", "aero_moment", "thrust_force", "thrust_moment"), 0.0)
     n = 0
     ref_len = np.array([1.0, 1.0, 1.0, ac.b, ac.cbar, ac.b])
-    for h in ALTITUDES_M:
-        fc = FlightCondition.from_mach(h, 0.5, "jsbsim")
-        a, b, mach, p, q, r, u = random_states(ac, rng, per_altitude)
-        V = mach * fc.air.a
-        controls = {"elevator": u[:, 0], "aileron": u[:, 1], "rudder": u[:, 2], "throttle": u[:, 3]}
-        env, _ = bu.env_for(a, b, p, q, r, V, controls, fc, 0.0)
-        F, M = m.aero_body(env)
-        Ft, Mt = m.thrust_body(env, u[:, 3])
+    for h, fc, (a, b, p, q, r, V), env, (F, M), (Ft, Mt) in sampled_states(ac, rng, per_altitude, 0.5, random_states):
         props = {k: env.get(k) for k in m.needed if k.startswith(("fcs/", "gear/gear-pos")) and not k.startswith("fcs/throttle")}
         pos = env.get("fcs/throttle-pos-norm") if m.engines else None
         out, back = orc.evaluate(h / FT, a, b, V / FT, p, q, r, props, throttle=pos)

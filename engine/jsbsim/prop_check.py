@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .oracle import FT, LBF, Oracle
+from .oracle import FT, LBF, Oracle, sampled_states
 
 ALTITUDES_M = (300.0, 1500.0, 3000.0)
 MACH = (0.08, 0.28)
@@ -42,10 +42,7 @@ def prop_force_check(ac, seed: int = 17, per_altitude: int | None = None) -> dic
     SETTLE_S with the state frozen (8 states an altitude), GetSteadyState's governor oscillates."""
     settle = SETTLE_S if governed(ac) else None
     per_altitude = per_altitude or (8 if settle else 40)
-    from ..atmosphere import FlightCondition
-
-    bu = ac.model
-    m = bu.m
+    m = ac.model.m
     orc = Oracle(m.path, len(m.engines), gear=1.0 if m.gear_down else 0.0, hyst_max=m.hyst_max)
     rng = np.random.default_rng(seed)
     sfx = [f"[{e.index}]" if e.index else "" for e in m.engines]
@@ -55,14 +52,8 @@ def prop_force_check(ac, seed: int = 17, per_altitude: int | None = None) -> dic
     n = 0
     ref_len = np.array([1.0, 1.0, 1.0, ac.b, ac.cbar, ac.b])
     si = np.array([LBF] * 3 + [LBF * FT] * 3)
-    for h in ALTITUDES_M:
-        fc = FlightCondition.from_mach(h, 0.2, "jsbsim")
-        a, b, mach, p, q, r, u = random_prop_states(ac, rng, per_altitude)
-        V = mach * fc.air.a
-        controls = {"elevator": u[:, 0], "aileron": u[:, 1], "rudder": u[:, 2], "throttle": u[:, 3]}
-        env, _ = bu.env_for(a, b, p, q, r, V, controls, fc, 0.0)
-        F, M = m.aero_body(env)
-        Ft, Mt = m.thrust_body(env, u[:, 3])
+    for h, fc, (a, b, p, q, r, V), env, (F, M), (Ft, Mt) in sampled_states(ac, rng, per_altitude, 0.2,
+                                                                             random_prop_states, ALTITUDES_M):
         mine = np.stack([env.get(name) for name in read], axis=1)
         # JSBSim's FCS and systems are off: it is given what aeset's steady FCS computed, the
         # systems' outputs too (the DHC6 sums its engines' thrust coefficients in a system)
