@@ -552,9 +552,9 @@ def test_simulate_from_a_clicked_point_in_the_browser(tab):
     idx = attainable_point(sec, 0.45)
     tab.click_grid(idx)
     assert tab.session.selected == idx
-    body = tab.page.inner_text("body")
     names = [m["name"] for m in __import__("aeset.engine.point", fromlist=["x"]).section_report(sec, idx)["modes"]]
-    assert all(n in body for n in names), names
+    # the panel's text reaches the page after the click's server-side state: wait for it to be drawn
+    wait_until(lambda: all(n in tab.page.inner_text("body") for n in names), 30, f"the point's modes {names} in the panel")
     before = marker_pixels(scene_png(tab))
     tab.page.get_by_role("button", name="Simulate from this point").click()
     wait_until(lambda: tab.session.last_simulation is not None and not tab.session.busy(), 60, "the simulation")
