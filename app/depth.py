@@ -19,10 +19,9 @@ from plotly.subplots import make_subplots
 from aeset.engine.simulate import ControlInput, Perturbation
 from aeset.engine.units import DEG, display_value
 
+from .assets import style_tag
 from .style import HQ_COLORS, MODE_COLORS, rgb
 
-_CSS = ("<style>.ae td,.ae th{padding:1px 6px;font-size:12px} .ae{border-collapse:collapse;margin:2px 0}"
-        ".ae th{text-align:left;border-bottom:1px solid #ccc}</style>")
 
 # the panel's simulation choices: label -> (perturbation factory taking the system's states)
 PERTURBATIONS = {
@@ -59,7 +58,7 @@ def depth_html(report: dict) -> str:
         style = " style='color:#d62728'" if m["unstable"] else ""
         rows += (f"<tr{style}><td>{_swatch(MODE_COLORS.get(m['key'], (0, 0, 0)))} {name}</td><td>{lam}</td>"
                  f"<td>{_f(m['damping_ratio'])}</td><td>{_f(m['period'])}</td><td>{t}</td></tr>")
-    parts = [_CSS, "<table class='ae'><tr><th>mode</th><th>&lambda; (1/s)</th><th>&zeta;</th><th>T (s)</th>"
+    parts = [style_tag("explorer"), "<table class='ae'><tr><th>mode</th><th>&lambda; (1/s)</th><th>&zeta;</th><th>T (s)</th>"
                    f"<th>half/double</th></tr>{rows}</table>"]
     f = report["flight"]
     items = []

@@ -16,6 +16,7 @@ from aeset.engine.stability import StabilityClass, mode_table
 from aeset.engine.status import Status
 from aeset.engine.units import display_value
 
+from .assets import style_tag
 from .legend import boundary_kinds, class_counts, legend_html  # noqa: F401  (the panel's legend)
 from .branch import add_branch_events, add_branch_traces, add_curves, add_stretch_legend
 from .reasons import alternates_html
@@ -119,11 +120,9 @@ def point_html(section: Section, index: tuple[int, ...]) -> str:
     """HTML tables of one grid point: coordinates, status, state and trim controls (degrees,
     deg/s), and each mode's frequency and damping."""
     idx = tuple(int(i) for i in index)
-    css = ("<style>.ae td,.ae th{padding:1px 6px;font-size:12px} .ae{border-collapse:collapse;margin:2px 0}"
-           ".ae th{text-align:left;border-bottom:1px solid #ccc}</style>")
     coord = ", ".join(f"{a.name} = {display_value(a.name, a.values[i])[0]:.4g}{display_value(a.name, 1)[1]}"
                       for a, i in zip(section.axes, idx))
-    parts = [css, f"<div style='font-size:12px'><b>{html.escape(coord)}</b><br>"
+    parts = [style_tag("explorer"), f"<div style='font-size:12px'><b>{html.escape(coord)}</b><br>"
                   f"{html.escape(status_text(section, idx))}</div>"]
     if section.attainable[idx]:
         rows = "".join(_fmt_row(n, v) for n, v in zip(section.states, section["x"][idx]))

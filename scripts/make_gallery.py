@@ -85,10 +85,11 @@ def write_index(path: Path, done, failed) -> None:
                      f"<figcaption><b>{html.escape(name)}</b> — {html.escape(p.figure)}: {html.escape(title)}"
                      f"<br><small>{html.escape(p.description)}; {kind}; {dt:.1f} s</small></figcaption></figure>")
     bad = "".join(f"<li>{html.escape(n)}: {html.escape(e)}</li>" for n, e in failed)
+    from aeset.app.assets import style_tag
+
     path.write_text(f"""<!doctype html>
 <html><head><meta charset="utf-8"><title>aeset explorer gallery</title>
-<style>body{{font-family:sans-serif;margin:1.5em;color:#222}} figure{{margin:0 0 2em 0}}
-img{{max-width:100%;border:1px solid #ccc}} figcaption{{margin-top:.3em}}</style></head>
+{style_tag("gallery")}</head>
 <body><h1>aeset explorer: the paper's presets</h1>
 <p>Screenshots made headlessly by <code>scripts/make_gallery.py</code> (system chromium, one explorer
 server for all); {len(done)} preset(s), made {time.strftime('%Y-%m-%d %H:%M')}.</p>
