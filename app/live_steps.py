@@ -11,6 +11,7 @@ from __future__ import annotations
 import math
 import threading
 
+from aeset.engine.aircraft import load_aircraft
 from aeset.engine.compute import Cancelled, SectionSpec, compute, resolve_aircraft
 from aeset.engine.errors import AesetError, SpecError
 
@@ -25,6 +26,7 @@ class LiveSteps:
     live_base: SectionSpec | None = None  # the spec the sliders vary (the shown selection's)
     live_values: dict = {}  # slider key -> display value
     live_token = 0  # bumped by every selection shown: a drag's target carries the one it was made for
+    live_aircraft = None  # the base spec's aircraft data, loaded once for the drag steps
 
     def _live_attach(self, section) -> None:
         """A section shown by a selection (not a live step): its sliders; no live target left."""
@@ -35,7 +37,9 @@ class LiveSteps:
         if isinstance(spec, dict) and len(section.shape) == 2:
             try:
                 base = SectionSpec.from_dict(spec)
-                items = controls(base, resolve_aircraft(base, self.app.data_dirs))
+                self.live_aircraft = load_aircraft(base.aircraft, extra_dirs=self.app.data_dirs,
+                                                   interpolation=base.interpolation, choices=dict(base.choices))
+                items = controls(base, resolve_aircraft(base, loaded=self.live_aircraft))
             except AesetError:
                 base, items = None, []
         self.live_base = base if items else None
@@ -65,6 +69,7 @@ class LiveSteps:
         values, key, token = target
         with self.lock:
             shown, needs, base = self.chain.section, self.chain.identity("section"), self.live_base
+            analysis = self.view.options.colouring != "class"  # a level colouring needs the point analysis
             if token != self.live_token or base is None or shown is None:  # sliders of another selection
                 return
         spec = live_spec(base, values)
@@ -77,9 +82,10 @@ class LiveSteps:
                 if sec is None:  # the exact set: multi-start and boundary curves, as a cold compute
                     sec = app.limited(lambda: compute(spec, extra_dirs=app.data_dirs, warm_start=shown,
                                                       cancel=cancel), cancel)
-            else:
-                sec = app.limited(lambda: compute(spec, extra_dirs=app.data_dirs, warm_start=shown,
-                                                  multistart=False, boundaries=False))
+            else:  # a drag step: no multi-start, curves or (unless a level colours the markers) point analysis
+                ac = resolve_aircraft(spec, loaded=self.live_aircraft)
+                sec = app.limited(lambda: compute(spec, aircraft=ac, warm_start=shown, multistart=False,
+                                                  boundaries=False, point_analysis=analysis))
         except Cancelled:
             return
         except AesetError as e:

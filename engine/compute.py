@@ -148,9 +148,11 @@ def _fmt(name: str, value: float) -> str:
     return f"{v:g}{unit}"
 
 
-def resolve_aircraft(spec: SectionSpec, extra_dirs=()) -> Aircraft:
-    ac = load_aircraft(spec.aircraft, extra_dirs=extra_dirs, interpolation=spec.interpolation,
-                       choices=dict(spec.choices))
+def resolve_aircraft(spec: SectionSpec, extra_dirs=(), *, loaded: Aircraft | None = None) -> Aircraft:
+    """The aircraft of ``spec`` with its x_cg, rotor momentum, mass and configuration; ``loaded``:
+    its data already loaded (``load_aircraft`` for the spec's aircraft, interpolation, choices)."""
+    ac = loaded if loaded is not None else load_aircraft(spec.aircraft, extra_dirs=extra_dirs,
+                                                         interpolation=spec.interpolation, choices=dict(spec.choices))
     if spec.x_cg is not None:
         ac = ac.with_x_cg(spec.x_cg)
     if spec.h_x is not None:
@@ -260,15 +262,19 @@ class Grid:
         self.lower = np.min([p.lower for p in self.problems], axis=0)
         self.upper = np.max([p.upper for p in self.problems], axis=0)
         self.range = self.problems[0].range
+        self.record_jacobians = False  # solves return their inverse Jacobians (a warm start's)
 
-    def solve(self, idx: np.ndarray, z0: np.ndarray | None, options: TrimOptions):
-        """Trim grid points idx from seeds z0 (or default guesses); returns a dict of arrays."""
+    def solve(self, idx: np.ndarray, z0: np.ndarray | None, options: TrimOptions, jacobian_inverse=None):
+        """Trim grid points idx from seeds z0 (or default guesses), stepping with the inverse
+        Jacobians ``jacobian_inverse`` while they contract (``engine/reuse.py``); returns a dict of arrays."""
         out = None
         for g in np.unique(self.group[idx]):
             sel = np.flatnonzero(self.group[idx] == g)
             prob = self.problems[g]
             seeds = None if z0 is None else z0[sel]
-            b = prob.solve(self.y[idx[sel]], seeds, options, linearize_result=False)
+            b = prob.solve(self.y[idx[sel]], seeds, options, linearize_result=False,
+                           jacobian_inverse=None if jacobian_inverse is None else jacobian_inverse[sel],
+                           record_jacobian=self.record_jacobians)
             if out is None:
                 out = {k: np.empty((idx.size,) + v.shape[1:], v.dtype) for k, v in fields(b).items()}
             for k, v in fields(b).items():
@@ -286,7 +292,7 @@ class Grid:
 
 def compute(spec: SectionSpec, *, aircraft: Aircraft | None = None, extra_dirs=(), progress=None,
             cancel=None, boundaries: bool | str = True, warm_start: Section | None = None,
-            multistart: bool = True) -> Section:
+            multistart: bool = True, point_analysis: bool = True) -> Section:
     """Compute a line (1 axis), section (2) or stack (3).  ``progress(fraction, message)`` is
     called as points converge; ``cancel.is_set()`` stops the work (raises Cancelled).  With
     ``boundaries`` a section gets its located curves (``Section.curves``; True: the quick pass,
@@ -295,7 +301,9 @@ def compute(spec: SectionSpec, *, aircraft: Aircraft | None = None, extra_dirs=(
     (shape, system) whose solutions seed this one (``aeset.engine.warm``); the result is the set a
     cold compute gives, in a fraction of the time when the two are near.  ``multistart=False`` (warm
     starts only) leaves out the coarse multi-start, which finds islands the seeds do not reach: the
-    explorer's live drag uses it between the steps and computes the exact set on release."""
+    explorer's live drag uses it between the steps and computes the exact set on release, and with
+    ``point_analysis=False``: A, B, eigenvalues and classes only, no eigenvectors, mode names,
+    levels or breakpoint flags (``attrs["point_analysis"]`` 0)."""
     t0 = time.perf_counter()
     ac = aircraft if aircraft is not None else resolve_aircraft(spec, extra_dirs)
     validate_spec(spec, ac)
@@ -309,7 +317,7 @@ def compute(spec: SectionSpec, *, aircraft: Aircraft | None = None, extra_dirs=(
         from .warm import warm_fill
 
         moved = warm_fill(grid, st, warm_start, options, prog, alternates, flood,
-                          coarse_points(grid.shape) if multistart else np.zeros(0, dtype=int))
+                          coarse_points(grid.shape) if multistart else np.zeros(0, dtype=int), step=not multistart)
     elif len(grid.shape) < 3:
         fill(grid, st, np.arange(grid.P), None, options, prog, 0, alternates, seed_first=False)
     else:
@@ -328,7 +336,7 @@ def compute(spec: SectionSpec, *, aircraft: Aircraft | None = None, extra_dirs=(
             fill(grid, st, pts, (0, 1), options, prog, n0 * n1 * j, alternates, seed_first=seeded)
             prog(n0 * n1 * (j + 1), f"slice {j + 1}/{n2}")
     prog(grid.P, "linearising")
-    sec = _assemble(grid, st, ac, spec, alternates, time.perf_counter() - t0)
+    sec = _assemble(grid, st, ac, spec, alternates, time.perf_counter() - t0, point_analysis)
     if warm_start is not None:
         sec.attrs["warm_start"] = 1
         sec.attrs["warm_branch_points"] = int(moved)
@@ -349,7 +357,8 @@ def compute(spec: SectionSpec, *, aircraft: Aircraft | None = None, extra_dirs=(
     return sec
 
 
-def _assemble(grid: Grid, st: State, ac: Aircraft, spec: SectionSpec, alternates, seconds) -> Section:
+def _assemble(grid: Grid, st: State, ac: Aircraft, spec: SectionSpec, alternates, seconds,
+              point_analysis: bool = True) -> Section:
     system = grid.system
     n, m = system.n, system.m
     P = grid.P
@@ -360,7 +369,7 @@ def _assemble(grid: Grid, st: State, ac: Aircraft, spec: SectionSpec, alternates
     for g in np.unique(grid.group[att]) if att.size else []:
         i = att[grid.group[att] == g]
         x[i], u[i] = st.z[i, :n], st.z[i, n:]
-        fill_linearization(lin, i, grid.problems[g], x[i], u[i])
+        fill_linearization(lin, i, grid.problems[g], x[i], u[i], point_analysis=point_analysis)
     shape = grid.shape
     data = {
         "x": x.reshape(shape + (n,)), "u": u.reshape(shape + (m,)),
@@ -390,7 +399,10 @@ def _assemble(grid: Grid, st: State, ac: Aircraft, spec: SectionSpec, alternates
         "region_lower": grid.lower.tolist(), "region_upper": grid.upper.tolist(),
         "state_units": [UNITS[s] for s in system.states], "control_units": [UNITS[c] for c in system.controls],
     }
+    if not point_analysis:
+        attrs["point_analysis"] = 0
     axes = [Axis(a.name, v, UNITS[a.name]) for a, v in zip(spec.axes, grid.axes)]
     seeds = np.where(st.converged[:, None], st.z, np.nan)
+    jac = None if st.jacobian_inverse is None else np.where(st.converged[:, None, None], st.jacobian_inverse, np.nan)
     return Section(axes=axes, states=system.states, controls=system.controls, data=data, attrs=attrs,
-                   alternates=alts, seeds=seeds)
+                   alternates=alts, seeds=seeds, jacobian_inverses=jac)

@@ -17,9 +17,12 @@ class Cancelled(AesetError):
     """The computation was cancelled by the caller."""
 
 def fields(b):
-    return {"z": np.concatenate([b.x, b.u], axis=1), "status": b.status, "limit": b.limit,
-            "limit_side": b.limit_side, "limit_value": b.limit_value, "iterations": b.iterations,
-            "residual_norm": b.residual_norm, "converged": b.converged}
+    out = {"z": np.concatenate([b.x, b.u], axis=1), "status": b.status, "limit": b.limit,
+           "limit_side": b.limit_side, "limit_value": b.limit_value, "iterations": b.iterations,
+           "residual_norm": b.residual_norm, "converged": b.converged}
+    if b.jacobian_inverse is not None:
+        out["jacobian_inverse"] = b.jacobian_inverse
+    return out
 
 
 class State:
@@ -35,6 +38,10 @@ class State:
         self.residual_norm = np.full(P, np.nan)
         self.converged = np.zeros(P, dtype=bool)
         self.attempted = np.zeros(P, dtype=bool)
+        self.jacobian_inverse = None  # (P, k, k) Newton's last inverse Jacobians, when kept (a warm start's)
+
+    def keep_jacobians(self) -> None:
+        self.jacobian_inverse = np.full(self.z.shape + (self.z.shape[1],), np.nan)
 
     def store(self, idx, r):
         """Store results; a failure never overwrites an earlier converged solution."""
@@ -44,6 +51,8 @@ class State:
         self.z[i] = r["z"][keep]
         for k in ("status", "limit", "limit_side", "limit_value", "residual_norm", "converged"):
             getattr(self, k)[i] = r[k][keep]
+        if self.jacobian_inverse is not None and "jacobian_inverse" in r:
+            self.jacobian_inverse[i] = r["jacobian_inverse"][keep]
         self.iterations[idx] += r["iterations"].astype(np.int16)
 
 
@@ -82,8 +91,10 @@ def neighbours(shape, axes=None):
 
 
 def flood(grid, st: "State", points: np.ndarray, options: TrimOptions, progress, done_before: int,
-           axes_for_neighbours: tuple[int, ...] | None = None):
-    """Continuation over the points (flat indices of one section or slice) from converged points."""
+           axes_for_neighbours: tuple[int, ...] | None = None, once: bool = False):
+    """Continuation over the points (flat indices of one section or slice) from converged points.
+    A point that fails is retried from each of its other converged neighbours; with ``once`` (a
+    live drag step) only from neighbours that converged after its attempt."""
     nbrs = neighbours(grid.shape, axes_for_neighbours)
     member = np.zeros(grid.P, dtype=bool)
     member[points] = True
@@ -115,6 +126,11 @@ def flood(grid, st: "State", points: np.ndarray, options: TrimOptions, progress,
         seeds = st.z[pts + offs[dirs]]
         r = grid.solve(pts, seeds, options)
         st.store(pts, r)
+        if once:
+            failed = pts[~r["converged"]]
+            for j, (off, ok, _) in enumerate(nbrs):
+                nb = np.where(ok[failed], failed + off, 0)
+                tried[failed, j] |= ok[failed] & st.converged[nb]
         progress(done_before + int(np.sum(st.converged[points])), "continuation")
 
 

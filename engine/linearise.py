@@ -60,9 +60,18 @@ def empty_linearization(N: int, n: int, m: int) -> dict[str, np.ndarray]:
             **empty_point_arrays(N, n)}  # mode names, participation, levels (engine/handling.py)
 
 
-def fill_linearization(out: dict, idx: np.ndarray, problem: "TrimProblem", x: np.ndarray, u: np.ndarray) -> None:
+def fill_linearization(out: dict, idx: np.ndarray, problem: "TrimProblem", x: np.ndarray, u: np.ndarray,
+                       *, point_analysis: bool = True) -> None:
     """Linearise the equilibria (x, u) and write A, B, eigen-decomposition, class and the
-    breakpoint flag into rows idx of ``out`` (from ``empty_linearization``)."""
+    breakpoint flag into rows idx of ``out`` (from ``empty_linearization``).  Without
+    ``point_analysis`` only A, B, the eigenvalues and the class (a live drag step, which shows the
+    class): the eigenvectors, mode names, participation, levels and breakpoint flag stay unset."""
+    if not point_analysis:
+        A, B = linearize(problem, x, u)
+        w = np.linalg.eigvals(A)
+        out["A"][idx], out["B"][idx], out["eigenvalues"][idx] = A, B, w
+        out["stability"][idx] = classify(w)
+        return
     A, B, Ap, Am = linearize(problem, x, u, sides=True)
     w, v = np.linalg.eig(A)
     out["A"][idx], out["B"][idx], out["eigenvalues"][idx], out["eigenvectors"][idx] = A, B, w, v

@@ -68,6 +68,9 @@ class Section:
     # in memory only (never written): every converged solution (x, u), flat in grid order, NaN where
     # the point did not converge; a warm start (engine/warm.py) seeds from it, saturated points too
     seeds: np.ndarray | None = field(default=None, repr=False, compare=False)
+    # in memory only, with ``seeds`` for a warm-started section: (P, k, k) the inverse Newton Jacobians
+    # the solutions were found with, NaN where none; the next warm start steps with them (engine/reuse.py)
+    jacobian_inverses: np.ndarray | None = field(default=None, repr=False, compare=False)
 
     @property
     def shape(self) -> tuple[int, ...]:

@@ -30,6 +30,7 @@ from .errors import SpecError
 from .stability import class_name
 from .status import (ATTAINABLE, CONTROL_SATURATED, NOT_CONVERGED, SINGULAR_JACOBIAN, STATE_OUTSIDE,  # noqa: F401
                      HARD_STOPS, STATUS_NAMES, Status, describe)  # STATUS_NAMES, CONTROL_SATURATED: re-exported
+from .reuse import Jacobians
 from .linearise import (KINK, KINK_CLASS_CHANGE, NONSMOOTH_NAMES, SMOOTH, empty_linearization,  # noqa: F401
                         fill_linearization, linearize, nonsmooth)
 from .validity import check_options, check_trim_request
@@ -93,6 +94,7 @@ class TrimBatch:
     converged: np.ndarray
     nonsmooth: np.ndarray
     problem: "TrimProblem | None" = None  # what was solved: dynamics for the point analyses
+    jacobian_inverse: np.ndarray | None = None  # (N, k, k) the last inverse Jacobians, when kept (engine/reuse.py)
 
     @property
     def attainable(self) -> np.ndarray:
@@ -277,8 +279,13 @@ class TrimProblem:
 
     # -- Newton ----------------------------------------------------------------------
     def solve(self, y: np.ndarray, z0: np.ndarray | None = None, options: TrimOptions = TrimOptions(),
-              *, linearize_result: bool = True) -> TrimBatch:
-        """Trim every row of y (N, k) from the guesses z0 (N, n + m); never raises on divergence."""
+              *, linearize_result: bool = True, jacobian_inverse: np.ndarray | None = None,
+              record_jacobian: bool = False) -> TrimBatch:
+        """Trim every row of y (N, k) from the guesses z0 (N, n + m); never raises on divergence.
+        ``jacobian_inverse`` (N, k, k): inverse Jacobians to step with while they contract (seeds
+        from a nearby solution, with the inverses found there; NaN rows: none), see
+        ``engine/reuse.py``; with it or ``record_jacobian`` the batch carries the last inverses
+        in ``jacobian_inverse``."""
         y = np.atleast_2d(np.asarray(y, dtype=float))
         N, kc = y.shape
         n, m = self.system.n, self.system.m
@@ -301,31 +308,36 @@ class TrimProblem:
         stop_lo = np.maximum(soft_lo, self.hard_lower)
         stop_hi = np.minimum(soft_hi, self.hard_upper)
         converged_idx = []
+        jac = Jacobians(N, k, jacobian_inverse, record_jacobian)
         for _ in range(options.max_iterations):
             if active.size == 0:
                 break
             za, ya = z[active], y[active]
             with np.errstate(all="ignore"):  # a wild iterate is caught below, not warned about
-                F, J = self.residual_jacobian(za, ya, options.fd_step)
+                F, J = jac.evaluate(self, active, za, ya, options.fd_step)
             lost = ~np.all(np.isfinite(F), axis=1)  # the equations themselves broke down
             J[lost] = np.eye(k)
             F[lost] = 0.0
-            dz, singular = _solve(J, -F)
+            dz, singular = jac.step(active, J, -F) if jac.record else _solve(J, -F)
             bad = singular | ~np.all(np.isfinite(dz), axis=1) | lost
             rel = np.max(np.abs(dz) / rng, axis=1)
             factor = np.minimum(1.0, options.max_step / np.where(bad, 1.0, np.maximum(rel, 1e-300)))
-            za = za + np.where(bad[:, None], 0.0, factor[:, None] * dz)
+            zn = za + np.where(bad[:, None], 0.0, factor[:, None] * dz)
+            over = np.maximum((zn - stop_hi) / rng, (stop_lo - zn) / rng)
+            out = (np.max(over, axis=1) > 0) & ~bad
+            retry, back = jac.judge(active, za, rel, (bad & ~lost) | out | (factor < 1.0))
+            if np.any(retry):  # a kept inverse's step not taken (engine/reuse.py)
+                zn[retry], bad, out = back, bad & ~retry, out & ~retry
+            za = zn
             z[active] = za
             iterations[active] += 1
             # stopped: singular Jacobian, non-finite equations, or an iterate past the excursion band
             status[active[bad]] = SINGULAR_JACOBIAN
             status[active[lost]] = NOT_CONVERGED
-            over = np.maximum((za - stop_hi) / rng, (stop_lo - za) / rng)
-            out = (np.max(over, axis=1) > 0) & ~bad
             if np.any(out):
                 _mark_limit(self.system, active[out], za[out], over[out], za[out] > self.lower + 0.5 * rng,
                             status, limit, side, limit_value)
-            done = (factor >= 1.0) & (rel < options.step_tol) & ~bad & ~out
+            done = (factor >= 1.0) & (rel < options.step_tol) & ~bad & ~out & ~retry
             converged_idx.append(active[done])
             active = active[~(bad | out | done)]
         conv = np.concatenate(converged_idx) if converged_idx else np.zeros(0, dtype=int)
@@ -356,7 +368,8 @@ class TrimProblem:
         converged[conv] = np.isfinite(residual_norm[conv]) & (residual_norm[conv] <= options.residual_tol)
         return TrimBatch(self.system, self.constraint_names, y, x, u, status, limit, side, limit_value,
                          iterations, residual_norm, lin["A"], lin["B"], lin["eigenvalues"], lin["eigenvectors"],
-                         lin["stability"], converged, lin["nonsmooth"], problem=self)
+                         lin["stability"], converged, lin["nonsmooth"], problem=self,
+                         jacobian_inverse=jac.H)
 
 
 def _finite(v) -> float | None:

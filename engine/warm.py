@@ -38,37 +38,49 @@ def check_compatible(grid, warm) -> None:
         raise SpecError(f"warm start: the section is of another system ({warm.attrs.get('system')!r})")
 
 
-def warm_seeds(grid, warm) -> tuple[np.ndarray, np.ndarray]:
-    """Flat indices of the seeded points and their (x, u) seeds, (k,) rows: every converged point
-    of a section computed in this process (``Section.seeds``), else (a section read from a file)
-    its attainable points."""
+def warm_seeds(grid, warm) -> tuple[np.ndarray, np.ndarray, np.ndarray | None]:
+    """Flat indices of the seeded points, their (x, u) seeds, (k,) rows, and the inverse Jacobians
+    they were found with (k, k; NaN: none) or None: every converged point of a section computed in
+    this process (``Section.seeds``, ``Section.jacobian_inverses``), else (a section read from a
+    file) its attainable points."""
     P = grid.P
     if warm.seeds is not None and warm.seeds.shape == (P, grid.k):
         idx = np.flatnonzero(np.all(np.isfinite(warm.seeds), axis=1))
-        return idx, warm.seeds[idx]
+        jac = warm.jacobian_inverses
+        jac = jac[idx] if jac is not None and jac.shape == (P, grid.k, grid.k) else None
+        return idx, warm.seeds[idx], jac
     x = np.asarray(warm.data["x"], dtype=float).reshape(P, -1)
     u = np.asarray(warm.data["u"], dtype=float).reshape(P, -1)
     z = np.concatenate([x, u], axis=1)
     ok = (np.asarray(warm.data["status"]).reshape(P) == ATTAINABLE) & np.all(np.isfinite(z), axis=1)
     idx = np.flatnonzero(ok)
-    return idx, z[idx]
+    return idx, z[idx], None
 
 
-def warm_fill(grid, st, warm, options, progress, alternates: list, flood, multistart_points) -> int:
+def warm_fill(grid, st, warm, options, progress, alternates: list, flood, multistart_points,
+              step: bool = False) -> int:
     """Fill ``st`` for every grid point from ``warm`` (see the module docstring); returns the
-    number of points where the warm start followed another branch than the continuation."""
+    number of points where the warm start followed another branch than the continuation.
+    ``step``: a live drag step (no multi-start points): the flood tries a failing point from
+    one neighbour (again only from neighbours that converge later), and points that neither a
+    seed nor the flood reaches keep the reason ``warm`` gave them, instead of a default-guess trim."""
     check_compatible(grid, warm)
     points = np.arange(grid.P)
-    idx, seeds = warm_seeds(grid, warm)
+    idx, seeds, jac = warm_seeds(grid, warm)
+    grid.record_jacobians = True  # for the next warm start
+    st.keep_jacobians()
     if idx.size:
-        st.store(idx, grid.solve(idx, seeds, options))
+        st.store(idx, grid.solve(idx, seeds, options, jacobian_inverse=jac))
     warm_z = st.z.copy()
     warm_ok = st.status == ATTAINABLE
     progress(int(np.sum(st.converged)), "warm start")
     if not np.any(st.converged):  # nothing carried over: a cold start
         centre = np.array([grid.P // 2])
         st.store(centre, grid.solve(centre, None, options.for_start()))
-    flood(grid, st, points, options, progress, 0, None)
+    flood(grid, st, points, options, progress, 0, None, once=step)
+    if step:
+        _keep_reasons(grid, st, warm, points[~st.attempted])
+        return 0
     # the coarse multi-start of a cold compute: islands, and the branch continuation would take
     sub = multistart_points
     if sub.size:
@@ -93,6 +105,19 @@ def warm_fill(grid, st, warm, options, progress, alternates: list, flood, multis
         zz_far = r["z"][both][diff > 1e-4]
         moved = _follow_continuation(grid, st, far, zz_far, warm_z, warm_ok, options, alternates, flood)
     return moved
+
+
+def _keep_reasons(grid, st, warm, idx: np.ndarray) -> None:
+    """Points of a drag step that nothing reached: the status, limit and residual ``warm`` gave them."""
+    if idx.size == 0:
+        return
+    flat = {k: np.asarray(warm.data[k]).reshape(grid.P) for k in
+            ("status", "limit", "limit_side", "limit_value", "residual_norm")}
+    r = {k: v[idx] for k, v in flat.items()}
+    r.update(z=np.full((idx.size, grid.k), np.nan), iterations=np.zeros(idx.size, np.int16),
+             converged=np.zeros(idx.size, bool))
+    r["status"] = np.where(r["status"] == ATTAINABLE, Status.NOT_CONVERGED, r["status"]).astype(np.int8)
+    st.store(idx, r)
 
 
 def _follow_continuation(grid, st, far, zz_far, warm_z, warm_ok, options, alternates, flood) -> int:

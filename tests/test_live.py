@@ -73,3 +73,41 @@ def test_warm_start_on_another_grid_is_refused():
     other = BASE.with_axes(AxisSpec("alpha", -10 * DEG, 45 * DEG, 12), BASE.axes[1])
     with pytest.raises(SpecError, match="warm start: grid"):
         compute(other, boundaries=False, warm_start=prev)
+
+
+def test_drag_steps_chain_on_kept_jacobians_and_give_the_cold_classes():
+    """Drag steps (no multi-start, no point analysis) warm-started from each other, so that the
+    second steps with the inverse Jacobians the first kept (engine/reuse.py): the cold labels."""
+    prev = compute(BASE, boundaries=False)
+    assert prev.jacobian_inverses is None  # a cold compute keeps none
+    for mach in (0.41, 0.42):
+        spec = replace(BASE, mach=mach)
+        step = compute(spec, boundaries=False, warm_start=prev, multistart=False, point_analysis=False)
+        cold = compute(spec, boundaries=False)
+        assert step.jacobian_inverses is not None
+        kept = np.all(np.isfinite(step.jacobian_inverses), axis=(1, 2))
+        assert np.all(kept[step.attainable.ravel()])  # every solution has its inverse
+        assert np.mean(np.all(_labels(cold) == _labels(step), axis=-1)) >= 0.995
+        dx, du = _same_equilibria(cold, step)
+        assert dx < 1e-6 and du < 1e-6, (mach, dx, du)
+        # without the point analysis: eigenvalues and classes, no eigenvectors or mode names
+        assert step.attrs["point_analysis"] == 0
+        att = step.attainable
+        assert np.all(np.isnan(step["eigenvectors"][att])) and np.all(step["mode_name"][att] == -1)
+        np.testing.assert_allclose(np.sort_complex(step["eigenvalues"][att]), np.sort_complex(cold["eigenvalues"][att]),
+                                   rtol=1e-5, atol=1e-7)
+        prev = step
+
+
+def test_drag_step_keeps_the_reason_of_points_nothing_reaches():
+    """Points that neither a seed nor the flood reaches in a drag step keep the warm section's
+    status and limit (no default-guess trim); the exact (multi-start) step trims them."""
+    prev = compute(BASE, boundaries=False)
+    spec = replace(BASE, mach=0.41)
+    step = compute(spec, boundaries=False, warm_start=prev, multistart=False, point_analysis=False)
+    untouched = step["iterations"] == 0
+    assert np.any(untouched)  # this section has points far from every converged one
+    for k in ("status", "limit", "limit_side"):
+        np.testing.assert_array_equal(step[k][untouched], prev[k][untouched])
+    exact = compute(spec, boundaries=False, warm_start=prev)
+    assert np.all(exact["iterations"][untouched] > 0)
