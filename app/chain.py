@@ -30,6 +30,14 @@ FIGURE_LEVELS = {"stability map": "section", "spectrum": "point", "simulation": 
 FIGURES = tuple(FIGURE_LEVELS)
 
 
+class Later:
+    """A figure made when first asked for (``Chain.figure``): the stability map of a live step's
+    exact section costs more to make than the step, and is only needed for an export."""
+
+    def __init__(self, make):
+        self.make = make
+
+
 def _fmt(name: str, v: float) -> str:
     shown, unit = display_value(name, float(v))
     return f"{name} {shown:.4g}{unit}"
@@ -171,7 +179,9 @@ class Chain:
         got = self._figures.get(name)
         if got is None or not self.current(got[0]):
             return None
+        if isinstance(got[1], Later):
+            got = self._figures[name] = (got[0], got[1].make())
         return got
 
 
-__all__ = ["Chain", "Identity", "FIGURES", "FIGURE_LEVELS", "condition_text", "point_text"]
+__all__ = ["Chain", "Identity", "Later", "FIGURES", "FIGURE_LEVELS", "condition_text", "point_text"]

@@ -23,9 +23,13 @@ def merged_geometry(m: scene.MarkerSet, r: float) -> tuple[np.ndarray, np.ndarra
     return verts, faces.astype(np.uint32)
 
 
-def refill(handle, m: scene.MarkerSet, r: float) -> None:
-    """Give an existing class handle the markers of ``m`` (same glyph and colour: one class)."""
+def refill(handle, m: scene.MarkerSet, r: float, before: np.ndarray | None = None) -> None:
+    """Give an existing class handle the markers of ``m`` (same glyph and colour: one class);
+    ``before``: the positions it holds, if known: nothing is sent when they are the same, only
+    the vertices when their number is (a merged mesh's faces depend on the number alone)."""
     n = len(m.positions)
+    if before is not None and before.shape == m.positions.shape and np.array_equal(before, m.positions):
+        return
     if hasattr(handle, "batched_positions"):  # instanced
         handle.batched_wxyzs = np.tile([1.0, 0, 0, 0], (n, 1)).astype(np.float32)
         handle.batched_scales = np.full(n, r, dtype=np.float32)
@@ -33,7 +37,8 @@ def refill(handle, m: scene.MarkerSet, r: float) -> None:
         return
     verts, faces = merged_geometry(m, r)
     handle.vertices = verts
-    handle.faces = faces
+    if before is None or len(before) != n:
+        handle.faces = faces
 
 
 def update_in_place(view, section, title: str | None) -> bool:
@@ -64,11 +69,21 @@ def update_in_place(view, section, title: str | None) -> bool:
     return True
 
 
+def redraw_curves(view, section) -> None:
+    """The boundary curves of ``section`` (the one shown, its curves located after it was drawn)."""
+    with view.client.atomic():
+        for h in view.boundaries:
+            h.remove()
+        view.boundaries = []
+        view._add_boundaries(section, view.layout, view.options)
+
+
 def refill_layer(view, d: dict, section, k: int) -> None:
     """Layer ``k`` of ``view`` (its handles ``d``) showing ``section`` (same grid) in place."""
     lay = view.layout
     r = lay.marker_radius
     old = {h.name: h for h in d["classes"]}
+    known = d.setdefault("positions", {})  # class handle name -> the positions it holds (after a step)
     kept = []
     for m in scene.class_markers(section, lay, k):
         name = f"/aeset/L{k}/{m.key}"
@@ -76,10 +91,12 @@ def refill_layer(view, d: dict, section, k: int) -> None:
         if h is None:
             kept.append(view._markers(name, m, r))
         else:
-            refill(h, m, r)
+            refill(h, m, r, known.get(name))
             kept.append(h)
+        known[name] = m.positions
     for h in old.values():  # a class no point has any more
         h.remove()
+        known.pop(h.name, None)
     d["classes"] = kept
     fresh = {"classes": [], "unattainable": None, "alternates": None, "boundary": None}
     old_dots = {key: d.get(key) for key in ("unattainable", "alternates", "boundary")}
@@ -129,4 +146,4 @@ def keep_programs(view) -> None:
         side="double", flat_shading=True, cast_shadow=False, receive_shadow=False)
 
 
-__all__ = ["update_in_place", "refill_layer", "refill", "merged_geometry", "keep_programs"]
+__all__ = ["update_in_place", "redraw_curves", "refill_layer", "refill", "merged_geometry", "keep_programs"]

@@ -10,15 +10,17 @@ from __future__ import annotations
 
 import math
 import threading
+from dataclasses import replace
 
 from aeset.engine.aircraft import load_aircraft
-from aeset.engine.compute import Cancelled, SectionSpec, compute, resolve_aircraft
+from aeset.engine.compute import Cancelled, SectionSpec, add_boundaries, compute, resolve_aircraft
 from aeset.engine.errors import AesetError, SpecError
 
 from . import figures, live_figures
+from .chain import Later
 from .form import Form
 from .live import controls, describe, live_spec
-from .live_scene import keep_programs
+from .live_scene import keep_programs, redraw_curves
 from .panel import CUSTOM, guarded
 
 
@@ -79,9 +81,10 @@ class LiveSteps:
             if final:
                 sec = app.lookup(spec)
                 hit = sec is not None
-                if sec is None:  # the exact set: multi-start and boundary curves, as a cold compute
-                    sec = app.limited(lambda: compute(spec, extra_dirs=app.data_dirs, warm_start=shown,
-                                                      cancel=cancel), cancel)
+                if sec is None:  # the exact set: multi-start, as a cold compute; the curves follow
+                    ac = resolve_aircraft(spec, loaded=self.live_aircraft)
+                    sec = app.limited(lambda: compute(spec, aircraft=ac, warm_start=shown, cancel=cancel,
+                                                      boundaries=False), cancel)
             else:  # a drag step: no multi-start, curves or (unless a level colours the markers) point analysis
                 ac = resolve_aircraft(spec, loaded=self.live_aircraft)
                 sec = app.limited(lambda: compute(spec, aircraft=ac, warm_start=shown, multistart=False,
@@ -94,12 +97,31 @@ class LiveSteps:
                     self.say(f"{describe(values, key)}: {str(e).splitlines()[0]}", error=True)
             return
         with self.lock:
-            if token != self.live_token or not self.chain.current(needs):  # another selection meanwhile
-                return
+            if token != self.live_token or not self.chain.current(needs) or (final and cancel.is_set()):
+                return  # another selection meanwhile, or a newer target than this exact section
             self._show_step(sec, spec, values, key, final, hit)
+            needs = self.chain.identity("section")
         if final and not hit:
-            app._remember(spec, sec)
-            threading.Thread(target=app.cache.store, args=(spec, sec), daemon=True).start()
+            self._live_curves(sec, spec, values, key, needs, cancel)
+
+    def _live_curves(self, sec, spec, values, key, needs, cancel) -> None:
+        """After an exact section is shown: its boundary curves, drawn when located (unless a newer
+        target came), then the complete section goes to the caches."""
+        app = self.app
+        ac = resolve_aircraft(spec, loaded=self.live_aircraft)
+        try:
+            app.limited(lambda: add_boundaries(sec, spec, aircraft=ac), cancel)
+        except (Cancelled, AesetError):
+            return
+        with self.lock:
+            if cancel.is_set() or not self.chain.current(needs):
+                return
+            redraw_curves(self.view, sec)
+            self.say(f"exact {describe(values, key)}: {int(sec.attainable.sum())} of {sec.attainable.size} "
+                     f"attainable, boundary curves drawn")
+        done = replace(sec, jacobian_inverses=None)  # the caches keep the section, not the solver's state
+        app._remember(spec, done)
+        threading.Thread(target=app.cache.store, args=(spec, done), daemon=True).start()
 
     def _live_point(self, sec, idx) -> None:
         """The clicked point during a drag: its table and spectrum at the step (the spectrum
@@ -130,7 +152,7 @@ class LiveSteps:
         self._update_info()
         if final:
             self.chain.put_figure("stability map", self.chain.identity("section"),
-                                  figures.stability_map_figure(sec, 0))
+                                  Later(lambda: figures.stability_map_figure(sec, 0)))
             self._write_form(Form.from_spec(spec))  # the Section folder names what is shown
             self.panel.set_preset(CUSTOM)
         n = int(sec.attainable.sum())

@@ -7,12 +7,15 @@ The page itself records, on its own clock:
 - slider events: each value the slider's thumb takes (its aria-valuenow), with the time;
 - frames: each status line 'live x_cg V: ...' or 'exact x_cg V: ...' the server sends after a
   step's scene update, with the time of the animation frame after it appeared (the scene
-  messages arrive before it on the same websocket, so that frame shows the new markers).
+  messages arrive before it on the same websocket, so that frame shows the new markers); the
+  exact section's boundary curves come after its markers ('exact x_cg V: ..., boundary curves
+  drawn'), timed too.
 
 It prints, per drag and over all: updates per second during the drag (live frames between
 mouse down and up per second), the latency from the slider event that set a value to the
-frame showing its section (median, p90), and release (mouse up) -> the frame of the exact
-section at the final value; the server's errors (none expected).  Aims (issue 18): >= 10
+frame showing its section (median, p90), release (mouse up) -> the frame of the exact
+section at the final value, and release -> the frame with its boundary curves; the server's
+errors (none expected); the time and the load average at the start and the end.  Aims (issue 18): >= 10
 updates/s, <= 150 ms release -> final frame.  The last line is JSON.
 
     .venv/bin/python bench/app_live.py [--drags 4] [--steps 40]
@@ -44,11 +47,12 @@ RECORDER = r"""() => {
       if (!el) continue;
       const g = /(live|exact) (\S+) ([-0-9.e]+):/.exec(el.textContent || '');
       if (!g || el.textContent.length > 400) continue;
-      const key = g[0] + (el.textContent.includes('(cached)') ? 'c' : '');
+      const kind = el.textContent.includes('curves drawn') ? 'curves' : g[1];
+      const key = kind + g[0] + (el.textContent.includes('(cached)') ? 'c' : '');
       if (seen.has(key + rec.up.length)) continue;
       seen.add(key + rec.up.length);
       requestAnimationFrame(() => requestAnimationFrame(tf => rec.frames.push(
-        {kind: g[1], value: parseFloat(g[3]), dom: t, frame: tf})));
+        {kind: kind, value: parseFloat(g[3]), dom: t, frame: tf})));
     }
   }).observe(document.body, {subtree: true, childList: true, characterData: true});
   window.__watchThumb = (id) => {
@@ -104,13 +108,14 @@ def analyse(rec, n_before):
             if first:
                 lat.append(f["frame"] - first[0])
         final_value = [s["value"] for s in slider if s["t"] <= t_up + 100][-1]
-        exact = [f for f in rec["frames"] if f["kind"] == "exact" and abs(f["value"] - final_value) < 1e-9
-                 and f["frame"] >= t_up]
+        exact, curves = ([f for f in rec["frames"] if f["kind"] == kind and abs(f["value"] - final_value) < 1e-9
+                          and f["frame"] >= t_up] for kind in ("exact", "curves"))
         out.append({"drag": d, "seconds": (t_up - t_down) / 1e3, "updates": len(during),
                     "updates_per_s": len(during) / max((t_up - t_down) / 1e3, 1e-9),
                     "latency_median_ms": statistics.median(lat) if lat else float("nan"),
                     "latency_p90_ms": pct(lat, 0.9), "final_value": final_value,
-                    "release_to_final_ms": (exact[0]["frame"] - t_up) if exact else float("nan")})
+                    "release_to_final_ms": (exact[0]["frame"] - t_up) if exact else float("nan"),
+                    "release_to_curves_ms": (curves[0]["frame"] - t_up) if curves else float("nan")})
     return out
 
 
@@ -156,16 +161,21 @@ def main(argv=None) -> int:
         tab.close()
     print(f"40 x 40 reduced f16-sl, {args.slider} slider {lo:g}..{hi:g}; {args.drags} drags of {args.steps} moves every "
           f"{args.pause * 1e3:.0f} ms; load average {load:.2f} on {os.cpu_count()} cores")
-    print("drag  seconds  updates  updates/s  latency_med_ms  latency_p90_ms  final_value release->final_ms")
+    print(f"{time.strftime('%Y-%m-%d %H:%M:%S UTC', time.gmtime())}; load average now "
+          f"{'%.2f %.2f %.2f' % os.getloadavg()}")
+    print("drag  seconds  updates  updates/s  latency_med_ms  latency_p90_ms  final_value release->final_ms"
+          "  release->curves_ms")
     for r in rows:
         print(f"{r['drag']:4d} {r['seconds']:8.2f} {r['updates']:8d} {r['updates_per_s']:10.1f} "
               f"{r['latency_median_ms']:15.0f} {r['latency_p90_ms']:15.0f} {r['final_value']:11.4g} "
-              f"{r['release_to_final_ms']:18.0f}")
+              f"{r['release_to_final_ms']:18.0f} {r['release_to_curves_ms']:19.0f}")
     rate = sum(r["updates"] for r in rows) / sum(r["seconds"] for r in rows)
     rel = [r["release_to_final_ms"] for r in rows]
+    rel_curves = [r["release_to_curves_ms"] for r in rows]
     lat = [r["latency_median_ms"] for r in rows]
     print(f"updates/s {rate:.1f} (aim >= {AIM_RATE:g}, ratio {rate / AIM_RATE:.2f}); release -> final frame median "
           f"{statistics.median(rel):.0f} ms (aim <= {AIM_RELEASE * 1e3:.0f}, ratio {statistics.median(rel) / 1e3 / AIM_RELEASE:.2f}); "
+          f"release -> curves median {statistics.median(rel_curves):.0f} ms; "
           f"slider -> frame median {statistics.median(lat):.0f} ms; server steps {steps}, exact {finals}; "
           f"server errors {len(errors.records) + bool(session_error)}")
     for e in errors.records[:5]:
@@ -173,6 +183,7 @@ def main(argv=None) -> int:
     if session_error:
         print("session error:", session_error)
     print(json.dumps({"drags": rows, "updates_per_s": round(rate, 2), "release_to_final_ms_median": round(statistics.median(rel), 1),
+                      "release_to_curves_ms_median": round(statistics.median(rel_curves), 1),
                       "server_errors": len(errors.records) + bool(session_error), "live_steps": steps, "exact_steps": finals}))
     return 0
 

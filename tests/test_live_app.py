@@ -160,6 +160,10 @@ def test_a_drag_updates_the_scene_in_place_and_ends_on_the_exact_section(served)
     both = sec.attainable & cold.attainable
     assert np.max(np.abs(sec["x"][both] - cold["x"][both])) < 1e-6
     assert len(sec.curves) == len(cold.curves) > 0
+    # the curves came after the markers, and were drawn; the stability map is made when asked for
+    assert s.message.endswith("boundary curves drawn") and len(s.view.boundaries) > 0, s.message
+    fig = s.figure("stability map")
+    assert fig is not None and len(fig.data) > 0 and s.figure("stability map") is fig
     assert np.sum(sec["stability"] != sec0["stability"]) > 50  # x_cg 0.35 -> 0.30 does change classes
     # in place: the class meshes present before and after are the same handles, the frame was
     # never sent again, no class mesh was made anew for a class that was there before
@@ -180,6 +184,28 @@ def test_a_drag_updates_the_scene_in_place_and_ends_on_the_exact_section(served)
     while ex.cache.get(spec) is None:
         assert time.monotonic() - t0 < 30, "the exact section was never stored in the cache"
         time.sleep(0.1)
+
+
+def test_a_step_that_changes_no_class_sends_no_marker_geometry(served):
+    """Drawing in place sends a class mesh only where its markers changed: the same section
+    again sends no vertices or faces at all."""
+    ex, client, s = served
+    s.show_spec(DEFAULT_SPEC)
+    assert s.wait(120)
+    s.live_wait(30)
+    s.live_set("x_cg", 0.33)
+    assert s.live_wait(60)
+    names = {h.name for h in s.view.layers[0]["classes"]}
+    n = client.count()
+    with s.lock:
+        assert s.view.update_markers(s.section, None)
+    sent = client.find(lambda m: m.get("name") in names and m["type"] == "SceneNodeUpdateMessage", since=n)
+    assert not sent, [(m["name"], list(m["updates"])) for m in sent]
+    # a step that does change classes sends the meshes of those classes
+    n = client.count()
+    s.live_set("x_cg", 0.30)
+    assert s.live_wait(60)
+    assert client.find(lambda m: m["type"] == "SceneNodeUpdateMessage" and "vertices" in m["updates"], since=n)
 
 
 def test_a_new_selection_drops_a_drag_that_was_still_computing(served):
