@@ -302,7 +302,7 @@ def compute(spec: SectionSpec, *, aircraft: Aircraft | None = None, extra_dirs=(
     cold compute gives, in a fraction of the time when the two are near.  ``multistart=False`` (warm
     starts only) leaves out the coarse multi-start, which finds islands the seeds do not reach: the
     explorer's live drag uses it between the steps and computes the exact set on release, and with
-    ``point_analysis=False``: A, B, eigenvalues and classes only, no eigenvectors, mode names,
+    ``point_analysis=False``: A, eigenvalues and classes only, no B, eigenvectors, mode names,
     levels or breakpoint flags (``attrs["point_analysis"]`` 0)."""
     t0 = time.perf_counter()
     ac = aircraft if aircraft is not None else resolve_aircraft(spec, extra_dirs)

@@ -13,25 +13,11 @@ from dataclasses import replace
 
 import numpy as np
 
+from .linearise import state_matrix
 from .trim import TrimOptions, linearize
 
 TRIAL_ITERATIONS, TRIAL_STEP_TOL = 6, 1e-8
 CHORD_ITERATIONS, CHORD_TOL = 12, 1e-8
-
-
-def state_matrix(problem, x: np.ndarray, u: np.ndarray) -> np.ndarray:
-    """A = f_x (E, n, n) by central differences over the states only (2 n rows a point), with the
-    steps of ``trim.linearize``, so that it is the stored A exactly: on a table breakpoint both are
-    the mean of the one-sided Jacobians, and a trial there is classified as the grid points are."""
-    E, n = x.shape
-    h = np.finfo(float).eps ** (1.0 / 3.0) * np.maximum(np.abs(x), problem.range[:n])
-    xx = np.repeat(x[:, None, :], 2 * n, axis=1)
-    idx = np.arange(n)
-    xx[:, idx, idx] += h
-    xx[:, n + idx, idx] -= h
-    uu = np.repeat(u[:, None, :], 2 * n, axis=1)
-    F = problem.dyn.f(xx.reshape(-1, n), uu.reshape(E * 2 * n, -1)).reshape(E, 2 * n, n)
-    return ((F[:, :n, :] - F[:, n:, :]) / (2.0 * h[:, :, None])).transpose(0, 2, 1)
 
 
 class Trimmer:

@@ -52,6 +52,21 @@ def linearize(problem: "TrimProblem", x: np.ndarray, u: np.ndarray, *, rel_step:
     return D[:, :, :n], D[:, :, n:], A_plus, A_minus
 
 
+def state_matrix(problem, x: np.ndarray, u: np.ndarray) -> np.ndarray:
+    """A = f_x (E, n, n) by central differences over the states only (2 n rows a point), with the
+    steps of ``trim.linearize``, so that it is the stored A exactly: on a table breakpoint both are
+    the mean of the one-sided Jacobians, and a trial there is classified as the grid points are."""
+    E, n = x.shape
+    h = np.finfo(float).eps ** (1.0 / 3.0) * np.maximum(np.abs(x), problem.range[:n])
+    xx = np.repeat(x[:, None, :], 2 * n, axis=1)
+    idx = np.arange(n)
+    xx[:, idx, idx] += h
+    xx[:, n + idx, idx] -= h
+    uu = np.repeat(u[:, None, :], 2 * n, axis=1)
+    F = problem.dyn.f(xx.reshape(-1, n), uu.reshape(E * 2 * n, -1)).reshape(E, 2 * n, n)
+    return ((F[:, :n, :] - F[:, n:, :]) / (2.0 * h[:, :, None])).transpose(0, 2, 1)
+
+
 def empty_linearization(N: int, n: int, m: int) -> dict[str, np.ndarray]:
     """NaN / unclassified arrays for N points: A, B, eigenvalues, eigenvectors, stability, nonsmooth."""
     return {"A": np.full((N, n, n), np.nan), "B": np.full((N, n, m), np.nan),
@@ -64,12 +79,13 @@ def fill_linearization(out: dict, idx: np.ndarray, problem: "TrimProblem", x: np
                        *, point_analysis: bool = True) -> None:
     """Linearise the equilibria (x, u) and write A, B, eigen-decomposition, class and the
     breakpoint flag into rows idx of ``out`` (from ``empty_linearization``).  Without
-    ``point_analysis`` only A, B, the eigenvalues and the class (a live drag step, which shows the
-    class): the eigenvectors, mode names, participation, levels and breakpoint flag stay unset."""
+    ``point_analysis`` only A (``state_matrix``: the same central differences over the states
+    alone), the eigenvalues and the class (a live drag step, which shows the class): B, the
+    eigenvectors, mode names, participation, levels and breakpoint flag stay unset."""
     if not point_analysis:
-        A, B = linearize(problem, x, u)
+        A = state_matrix(problem, x, u)
         w = np.linalg.eigvals(A)
-        out["A"][idx], out["B"][idx], out["eigenvalues"][idx] = A, B, w
+        out["A"][idx], out["eigenvalues"][idx] = A, w
         out["stability"][idx] = classify(w)
         return
     A, B, Ap, Am = linearize(problem, x, u, sides=True)
