@@ -11,7 +11,8 @@ and each fixed maneuver parameter.  Dragging one:
   (``compute(..., warm_start=shown, multistart=False, boundaries=False)``), applied through the
   state chain (``Chain.step_section``: a new generation, the clicked point kept) and drawn in
   place (``View.update_markers``: markers keep their positions and change class);
-- once no newer target is waiting (the user let go, or paused), the exact section at the
+- once no newer target has come for ``REST`` seconds since the last (the user let go, or
+  paused: viser sends a dragged slider's value at most every 50 ms), the exact section at the
   target follows: from the memory or disk cache, else computed with the coarse multi-start and
   boundary curves (the cold compute's set, ``aeset.engine.warm``), shown, and stored in the
   cache.  A new target cancels it.
@@ -24,6 +25,7 @@ from __future__ import annotations
 import logging
 import math
 import threading
+import time
 from dataclasses import dataclass, replace
 
 from aeset.engine.compute import SectionSpec
@@ -33,6 +35,9 @@ from .form import DEFAULT_RANGES, factor
 
 log = logging.getLogger("aeset.app")
 FOLDER_ORDER = 25  # after View, before Line
+# the exact step waits this long after the last slider message for a newer one: longer than the
+# browser's 50 ms throttle of a dragged slider, so that a drag's own pace never starts it
+REST = 0.06
 
 
 @dataclass(frozen=True)
@@ -127,10 +132,12 @@ class LiveWorker:
         self.steps = self.finals = 0  # steps and final steps run (tests, bench)
         self.idle = threading.Event()
         self.idle.set()
+        self._stamp = 0.0  # time.monotonic() of the last request
 
     def request(self, target) -> None:
         with self._cond:
             self._pending = target
+            self._stamp = time.monotonic()
             self.cancel_final.set()
             self.idle.clear()
             if not self._started:
@@ -154,11 +161,18 @@ class LiveWorker:
     def wait_idle(self, timeout: float = 30.0) -> bool:
         return self.idle.wait(timeout)
 
-    def _take(self, block: bool):
+    def _take(self, block: bool, rest: float = 0.0):
+        """The pending target (None if none): waiting for one (``block``), or up to ``rest``
+        seconds after the last request for a newer one."""
         with self._cond:
             while block and self._pending is None and not self._closed:
                 self.idle.set()
                 self._cond.wait()
+            while rest and self._pending is None and not self._closed:
+                left = self._stamp + rest - time.monotonic()
+                if left <= 0:
+                    break
+                self._cond.wait(left)
             if self._closed:
                 return None
             target, self._pending = self._pending, None
@@ -173,7 +187,7 @@ class LiveWorker:
                 return
             while target is not None:
                 self._safe(target, False)
-                newer = self._take(block=False)
+                newer = self._take(block=False, rest=REST)
                 if newer is None and not self._closed:
                     self._safe(target, True)
                     newer = self._take(block=False)

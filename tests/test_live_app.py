@@ -118,6 +118,31 @@ def test_the_worker_skips_the_values_that_came_while_it_was_busy():
     assert seen == [(1, False), (10, False), (10, True)], seen
 
 
+def test_the_exact_step_waits_for_the_slider_to_rest(monkeypatch):
+    """A value that comes within ``live.REST`` of the last one (a drag's pace) is computed
+    before any exact step: the exact step runs only for the value the slider rested on."""
+    from aeset.app import live
+
+    monkeypatch.setattr(live, "REST", 5.0)  # ample: the test's own pause below is 0.2 s
+    seen, gate, started = [], threading.Event(), threading.Event()
+
+    def step(target, final):
+        seen.append((target, final))
+        if target == 1:
+            started.set()
+            gate.wait(10)
+
+    w = LiveWorker(step, "test")
+    w.request(1)
+    assert started.wait(10)
+    gate.set()
+    time.sleep(0.2)  # the step for 1 has ended; the next value comes before the rest is over
+    w.request(2)
+    assert w.wait_idle(20)
+    w.close()
+    assert seen == [(1, False), (2, False), (2, True)], seen
+
+
 def _free_port():
     with socket.socket() as s:
         s.bind(("127.0.0.1", 0))
