@@ -13,7 +13,8 @@ import threading
 from dataclasses import replace
 
 from aeset.engine.aircraft import load_aircraft
-from aeset.engine.compute import Cancelled, SectionSpec, add_boundaries, compute, resolve_aircraft
+from aeset.engine.compute import Cancelled, SectionSpec, compute, resolve_aircraft
+from aeset.engine.curves import add_boundaries
 from aeset.engine.errors import AesetError, SpecError
 
 from . import figures, live_figures

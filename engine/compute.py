@@ -341,29 +341,12 @@ def compute(spec: SectionSpec, *, aircraft: Aircraft | None = None, extra_dirs=(
         sec.attrs["warm_start"] = 1
         sec.attrs["warm_branch_points"] = int(moved)
     if boundaries and len(grid.shape) >= 2:
+        from .curves import add_boundaries
+
         prog(grid.P, "boundaries")
         add_boundaries(sec, grid, boundaries)
     if progress is not None:
         progress(1.0, "done")
-    return sec
-
-
-def add_boundaries(sec: Section, grid: Grid | SectionSpec, boundaries: bool | str = True, *,
-                   aircraft: Aircraft | None = None) -> Section:
-    """``sec`` (computed from ``grid``'s spec, or that spec) with its located boundary curves (a
-    section: True the quick pass, "full" every vertex refined) or level surfaces (a stack): what
-    ``compute(..., boundaries=...)`` adds; the live explorer adds them after showing the set."""
-    from .curves import MAX_STEPS, QUICK_STEPS, TOL, section_curves, stack_surfaces
-
-    if isinstance(grid, SectionSpec):
-        grid = Grid(grid, aircraft if aircraft is not None else resolve_aircraft(grid))
-    t1 = time.perf_counter()
-    if len(grid.shape) == 2:
-        sec.curves = section_curves(sec, grid=grid, max_steps=MAX_STEPS if boundaries == "full" else QUICK_STEPS)
-        sec.attrs["curve_tol"] = TOL
-    else:
-        sec.surfaces = stack_surfaces(sec)
-    sec.attrs["boundaries_seconds"] = round(time.perf_counter() - t1, 4)
     return sec
 
 

@@ -12,6 +12,7 @@ grid fields, interpolated linearly between grid points (not refined):
 from __future__ import annotations
 
 import json
+import time
 
 import numpy as np
 
@@ -196,3 +197,24 @@ def read(f, sec) -> None:
             surfaces.append({"kind": key, "label": str(h.attrs["label"]), "vertices": h["vertices"][()],
                              "faces": h["faces"][()]})
     sec.curves, sec.surfaces, sec.branch = curves, surfaces, read_branch(f)
+
+
+def add_boundaries(sec, grid, boundaries: bool | str = True, *, aircraft=None):
+    """``sec`` (computed from ``grid``, a ``compute.Grid``, or from that spec) with its located
+    boundary curves (a section: True the quick pass, "full" every vertex refined) or level
+    surfaces (a stack): what ``compute(..., boundaries=...)`` adds; the live explorer adds them
+    after showing the set.  ``aircraft``: the spec's, resolved already."""
+    from .compute import Grid, SectionSpec, resolve_aircraft  # late: compute imports this module late
+
+    if isinstance(grid, SectionSpec):
+        grid = Grid(grid, aircraft if aircraft is not None else resolve_aircraft(grid))
+    t1 = time.perf_counter()
+    if len(grid.shape) == 2:
+        sec.curves = section_curves(sec, grid=grid, max_steps=MAX_STEPS if boundaries == "full" else QUICK_STEPS)
+        sec.attrs["curve_tol"] = TOL
+    else:
+        sec.surfaces = stack_surfaces(sec)
+    sec.attrs["boundaries_seconds"] = round(time.perf_counter() - t1, 4)
+    return sec
+
+
