@@ -83,8 +83,9 @@ class Choosing:
     @guarded
     def set_form(self, *, compute: bool = True, **changes) -> str:
         """Set panel fields by name: aircraft, system, constraints, altitude, mach, fixed
-        (text), axis names axis0/axis1/axis2, ranges range0/range1/range2 ('lo : hi : n');
-        then (``compute``) compute or show."""
+        (text), config (text: a JSBSim aircraft's 'flaps = 10; gear = 1'), axis names
+        axis0/axis1/axis2, ranges range0/range1/range2 ('lo : hi : n'); then (``compute``)
+        compute or show."""
         p = self.panel
         with self.lock:
             for k, v in changes.items():
@@ -100,7 +101,8 @@ class Choosing:
                     p.h_cset.value = v
                     p.constraints_changed()
                 else:
-                    {"aircraft": p.h_aircraft, "altitude": p.h_alt, "mach": p.h_mach, "fixed": p.h_fixed}[k].value = \
+                    {"aircraft": p.h_aircraft, "altitude": p.h_alt, "mach": p.h_mach, "fixed": p.h_fixed,
+                     "config": p.h_config}[k].value = \
                         v if isinstance(v, str) else f"{v:g}"
             if "aircraft" in changes:
                 self._aircraft_changed()

@@ -12,6 +12,7 @@ from dataclasses import dataclass, field, replace
 from aeset.engine.compute import CONDITION_AXES, AxisSpec, SectionSpec
 from aeset.engine.constraints import PARAMETERS, PAPER_SETS
 from aeset.engine.errors import SpecError
+from aeset.engine.jsbsim.config import NAMES as CONFIG_NAMES
 from aeset.engine.units import display_value
 
 # Explorer limits.  Measured by bench/app_orbit.py (headless Chromium, software WebGL, real
@@ -126,6 +127,10 @@ class Form:
     title: str = ""
     interpolation: str = "linear"
     choices: dict = field(default_factory=dict)  # modelling choices (choices.json), non-default only
+    # a JSBSim aircraft's configuration (flaps in deg, flaps_norm, speedbrake, spoilers, gear 0..1):
+    # in the spec they ride with the fixed values (engine/jsbsim/config.py), in the panel they
+    # have their own field
+    config: dict = field(default_factory=dict)
 
     @classmethod
     def from_spec(cls, spec: SectionSpec) -> "Form":
@@ -133,23 +138,33 @@ class Form:
         return cls(aircraft=spec.aircraft, system=spec.system, constraints=tuple(spec.constraints),
                    altitude=spec.altitude, mach=spec.mach, axes=axes[:2] if len(axes) >= 2 else axes,
                    stack=axes[2] if len(axes) == 3 else None,
-                   fixed={k: v * factor(k) for k, v in spec.fixed}, x_cg=spec.x_cg, h_x=spec.h_x,
-                   title=spec.title, interpolation=spec.interpolation, choices=dict(spec.choices))
+                   fixed={k: v * factor(k) for k, v in spec.fixed if k not in CONFIG_NAMES}, x_cg=spec.x_cg,
+                   h_x=spec.h_x, title=spec.title, interpolation=spec.interpolation, choices=dict(spec.choices),
+                   config={k: v * factor(k) for k, v in spec.fixed if k in CONFIG_NAMES})
 
     def fixed_text(self) -> str:
-        return "; ".join(f"{k} = {v:g}" for k, v in self.fixed.items())
+        return assignments_text(self.fixed)
+
+    def config_text(self) -> str:
+        return assignments_text(self.config)
 
     def set_fixed_text(self, text: str) -> None:
         """Parse 'omega_v = 0; beta = 5' (display units); raise SpecError with one line."""
-        out = {}
-        for part in re.split(r"[;,\n]", text):
-            if not part.strip():
-                continue
-            m = re.fullmatch(r"\s*([A-Za-z_]+)\s*=\s*(\S+)\s*", part)
-            if not m:
-                raise FieldError("fixed", f"cannot read fixed value {part.strip()!r}; write e.g. 'omega_v = 0; beta = 5'")
-            out[m.group(1)] = parse_number("fixed", f"fixed {m.group(1)}", m.group(2))
-        self.fixed = out
+        self.fixed = parse_assignments("fixed", "fixed", text, example="omega_v = 0; beta = 5")
+
+    def set_config_text(self, text: str, offered: dict) -> None:
+        """Parse 'flaps = 10; gear = 1' (flaps in deg, the others 0..1) against ``offered``
+        ({name: (min, max)} in display units, ``configuration_menu``); FieldError 'config'."""
+        out = parse_assignments("config", "configuration", text, example="flaps = 10; gear = 1")
+        for k, v in out.items():
+            if k not in offered:
+                have = ", ".join(offered) or "none"
+                raise FieldError("config", f"configuration: {self.aircraft} has no parameter {k!r}; it has: {have}")
+            lo, hi = offered[k]
+            if not lo - 1e-9 <= v <= hi + 1e-9:
+                raise FieldError("config", f"configuration {k}: {v:g} is outside {lo:g} .. {hi:g}"
+                                           f"{' deg' if k == 'flaps' else ''}")
+        self.config = out
 
     def missing_fixed(self) -> list[str]:
         on_axes = {a[0] for a in self.all_axes()}
@@ -176,11 +191,39 @@ class Form:
                 raise SpecError(f"axis {name}: start and stop must be numbers")
         specs = tuple(AxisSpec(name, float(lo) / factor(name), float(hi) / factor(name), int(n))
                       for name, lo, hi, n in axes)
-        fixed = tuple(sorted((k, float(v) / factor(k)) for k, v in self.fixed.items()))
+        fixed = tuple(sorted((k, float(v) / factor(k)) for k, v in (self.fixed | self.config).items()))
         return SectionSpec(aircraft=self.aircraft, system=self.system, constraints=tuple(self.constraints),
                            axes=specs, fixed=fixed, altitude=float(self.altitude), mach=float(self.mach),
                            x_cg=self.x_cg, h_x=self.h_x, title=self.title, interpolation=self.interpolation,
                            choices=tuple(sorted(self.choices.items())))
+
+
+def assignments_text(values: dict) -> str:
+    return "; ".join(f"{k} = {v:g}" for k, v in values.items())
+
+
+def parse_assignments(field: str, what: str, text: str, *, example: str) -> dict[str, float]:
+    """{name: number} from 'name = value; name = value' (also ',' or new lines between)."""
+    out = {}
+    for part in re.split(r"[;,\n]", text):
+        if not part.strip():
+            continue
+        m = re.fullmatch(r"\s*([A-Za-z_]+)\s*=\s*(\S+)\s*", part)
+        if not m:
+            raise FieldError(field, f"cannot read {what} value {part.strip()!r}; write e.g. '{example}'")
+        out[m.group(1)] = parse_number(field, f"{what} {m.group(1)}", m.group(2))
+    return out
+
+
+def configuration_menu(aircraft) -> dict[str, tuple[float, float]]:
+    """A JSBSim aircraft's configuration parameters {name: (min, max)} in display units (flaps in
+    deg), as ``engine/jsbsim/config.available`` offers them; {} for any other aircraft."""
+    from aeset.engine.jsbsim.aircraft import JSBSimBuildup
+    from aeset.engine.jsbsim.config import available
+
+    if not isinstance(getattr(aircraft, "model", None), JSBSimBuildup):
+        return {}
+    return {k: (lo * factor(k), hi * factor(k)) for k, (lo, hi) in available(aircraft.model.m).items()}
 
 
 def check_limits(axes) -> None:
@@ -234,6 +277,8 @@ def field_of(message: str, form: "Form") -> str | None:
             return axes[w]
         if w in form.fixed or w == "radius" and "radius" in form.constraints:
             return "fixed"
+        if w in form.config:
+            return "config"
         if w in ("altitude", "mach", "Mach"):
             return "mach" if w.lower() == "mach" else "altitude"
     return None
@@ -282,4 +327,4 @@ def host_section(line_preset: str) -> str | None:
 
 __all__ = ["host_section", "Form", "FieldError", "parse_number", "parse_count", "parse_axis", "axis_text", "default_axis",
            "DEFAULT_RANGES", "DEFAULT_FIXED", "field_of", "check_limits", "line_spec", "constraint_sets", "axis_choices", "MAX_PER_AXIS", "MAX_POINTS",
-           "MAX_LAYERS", "LINE_COUNT", "PARAMETERS"]
+           "MAX_LAYERS", "LINE_COUNT", "PARAMETERS", "configuration_menu", "parse_assignments", "CONFIG_NAMES"]

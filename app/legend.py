@@ -6,9 +6,9 @@ from __future__ import annotations
 
 import numpy as np
 
+from aeset.engine import analysis
 from aeset.engine.section import Section
 from aeset.engine.stability import StabilityClass
-from aeset.engine.status import Status
 
 from .style import CLASS_STYLE, CURVE_STYLE, LIMIT_COLORS, UNATTAINABLE, rgb
 
@@ -54,11 +54,13 @@ def legend_html(present: dict[str, int] | None = None, *, boundary: bool = False
 
 
 def class_counts(section: Section, layer: int | None = None) -> dict[str, int]:
-    cls, st = section["stability"], section["status"]
-    if layer is not None and cls.ndim == 3:
-        cls, st = cls[:, :, layer], st[:, :, layer]
-    out = {c.key: int(np.sum(cls == c)) for c in StabilityClass.classes()}
-    out["unattainable"] = int(np.sum(st != Status.ATTAINABLE))
+    """{class key: attainable points of that class, 'unattainable': the other points} of the
+    section or of a stack's layer, counted by the engine's analysis (``analysis.class_counts``)."""
+    mask = analysis.axis_index_mask(section, 2, layer) if layer is not None and len(section.shape) == 3 else None
+    by_label = analysis.class_counts(section, mask)
+    out = {c.key: by_label.get(c.label, 0) for c in StabilityClass.classes()}
+    points = section["status"].size if mask is None else int(np.sum(mask))
+    out["unattainable"] = points - analysis.count_attainable(section, mask)
     return out
 
 

@@ -31,7 +31,7 @@ from .choose import Choosing
 from .depth_actions import PointDepth
 from .export_actions import Exporting
 from .flight import FlightView
-from .form import LINE_COUNT, Form, line_spec
+from .form import LINE_COUNT, Form, configuration_menu, line_spec
 from .jobs import Jobs
 from .live import LivePanel, LiveWorker
 from .live_steps import LiveSteps
@@ -131,9 +131,11 @@ class Session(Choosing, PointDepth, Exporting, LiveSteps):
                 raise SpecError(f"unknown aircraft {str(name)[:60]!r}; pick one from the list")
             ac = load_aircraft(name, extra_dirs=self.app.data_dirs)
             self.panel.h_caveat.content = f"**{ac.label}**  \n<small>{ac.caveat}</small>"
+            self.panel.set_configuration(configuration_menu(ac))  # a JSBSim aircraft's flaps, gear, ...
             return ac
         except AesetError as e:
             self.panel.h_caveat.content = f"<small>{esc(e)}</small>"
+            self.panel.set_configuration({})
             return None
 
     # -- messages and progress -----------------------------------------------------------

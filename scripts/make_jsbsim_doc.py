@@ -285,7 +285,8 @@ mass, JSBSim's standard atmosphere); the reference checks are `tests/test_jsbsim
   `flaps_norm`, `speedbrake`, `spoilers`, `gear` (0..1) set JSBSim's lever commands
   (fcs/flap-cmd-norm, fcs/speedbrake-cmd-norm, fcs/spoiler-cmd-norm, gear/gear-cmd-norm) and the
   model's FCS carries them to the surfaces at steady state; they ride with a section's fixed
-  values (cache key, the file's stored spec, presets, `aeset atlas --over flaps=0:30:4`).  The
+  values (cache key, the file's stored spec, presets, `aeset atlas --over flaps=0:30:4`, the
+  explorer's Configuration field).  The
   column "configuration" lists each model's; tests/test_jsbsim_config.py checks the positions
   against JSBSim's settled FCS and the forces against JSBSim's at 500 states.
 - Rockets (`engine/jsbsim/rocket.py`): liquid engines at steady state, thrust = Isp x propellant

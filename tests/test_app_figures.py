@@ -240,3 +240,35 @@ def test_alternates_are_marked_and_listed_with_class_and_spectrum(section):
     assert "0.25" in html and "&plusmn; 2j" in html  # its spectrum, not only its count
     assert figures.alternates_html(sec, (i, j + 1)) == "" and len(scene.alternate_points(section, lay)) == 0
     assert "another equilibrium found at the point (1)" in figures.legend_html(alternates=1)
+
+
+def test_legend_counts_are_the_engine_analysis_counts(section):
+    """The legend's counts come from engine/analysis.py (one place counts classes): on a computed
+    section, a bundled paper section and each layer of a computed stack they equal
+    ``analysis.class_counts`` and a recount of the classes from the stored eigenvalues."""
+    from collections import Counter
+    from pathlib import Path
+
+    from aeset.engine import analysis
+    from aeset.engine.compute import compute
+    from aeset.engine.section import Section
+    from aeset.engine.stability import StabilityClass, classify
+
+    bundled = Section.load(Path(__file__).resolve().parents[1] / "data" / "sections" / "f18-fig3a.h5")
+    stack = compute(SectionSpec("f16-sl", "reduced", RED, (AxisSpec("alpha", -10 * DEG, 45 * DEG, 12),
+                                                             AxisSpec("beta", -20 * DEG, 20 * DEG, 8),
+                                                             AxisSpec("omega_v", -100 * DEG, 100 * DEG, 3))))
+    cases = [(section, None, section.attainable), (bundled, None, bundled.attainable)] + \
+        [(stack, k, stack.attainable[:, :, k]) for k in range(3)]
+    for sec, layer, att in cases:
+        got = figures.class_counts(sec, layer)
+        mask = None if layer is None else analysis.axis_index_mask(sec, 2, layer)
+        engine = analysis.class_counts(sec, mask)
+        ev = sec["eigenvalues"] if layer is None else sec["eigenvalues"][:, :, layer]
+        recount = Counter(classify(ev[att]).tolist())
+        for c in StabilityClass.classes():
+            assert got[c.key] == engine.get(c.label, 0) == recount.get(int(c), 0), (sec.attrs["title"], layer, c)
+        assert got["unattainable"] == int(np.sum(~att)) and sum(got.values()) == att.size
+        assert 0 < int(np.sum(att)) < att.size   # both kinds present: the counts are not vacuous
+    # the layers differ, so a count that ignored the layer would fail above
+    assert len({tuple(figures.class_counts(stack, k).values()) for k in range(3)}) > 1

@@ -1,8 +1,11 @@
 """JSBSim aircraft in the explorer: listed apart after the built-in aircraft, with their caveat;
 only the models the server was started with can be chosen (never a path a client names)."""
+import html
 import shutil
 import time
+from dataclasses import replace
 
+import numpy as np
 import pytest
 
 from aeset.app.serve import Explorer
@@ -70,3 +73,106 @@ def test_c172p_presets_show_their_bundled_sections(served):
         assert name in session.panel.h_preset.options
         assert session.select_preset(name).startswith("bundled section")
         assert session.panel.h_aircraft.value == "jsbsim:c172p"
+
+
+# -- a JSBSim aircraft's configuration (flaps, speedbrake, spoilers, gear) in the form ---------
+
+def _poll(cond, timeout=30.0):
+    t0 = time.monotonic()
+    while not cond():
+        assert time.monotonic() - t0 < timeout, "timed out"
+        time.sleep(0.05)
+
+
+def _spec_737(fixed):
+    from aeset.engine.compute import AxisSpec, SectionSpec
+    from aeset.engine.units import DEG
+
+    return SectionSpec("jsbsim:737", "reduced", ("alpha", "beta", "omega_v"),
+                       (AxisSpec("alpha", 0.0, 10 * DEG, 4), AxisSpec("beta", -4 * DEG, 4 * DEG, 3)),
+                       fixed=tuple(sorted(fixed.items())), altitude=3000.0, mach=0.35)
+
+
+def test_configuration_is_set_in_the_explorer_like_on_the_command_line(served):
+    """A user picks the 737 in the browser: the Configuration field appears with the levers the
+    model has; the values typed there reach the computed section exactly as `--set` would
+    (same trims as the engine's compute of that spec; different from the clean aircraft)."""
+    from aeset.engine.compute import SectionSpec, compute
+
+    from conftest import open_tab
+
+    ex = served[0]
+    client, session = open_tab(ex)
+    try:
+        config_uuid = client.gui_uuid("Configuration")
+        client.set_value("Aircraft", "jsbsim:737")
+        _poll(lambda: session.panel.h_config.visible)
+        # the browser is told to show the field (not only the server's handle)
+        _poll(lambda: any(m.get("uuid") == config_uuid and m.get("updates", {}).get("visible") is True
+                          for m in client.find(lambda m: m["type"] == "GuiUpdateMessage")))
+        desc = session.panel.h_config_desc.content
+        assert all(w in desc for w in ("flaps_norm 0..1", "speedbrake 0..1", "spoilers 0..1", "gear 0..1"))
+        for label, value in (("Altitude (m)", "3000"), ("Mach", "0.35"), ("Axis 1 start : stop : points", "0 : 10 : 4"),
+                             ("Axis 2 start : stop : points", "-4 : 4 : 3"),
+                             ("Configuration", "flaps_norm = 0.6; gear = 1")):
+            client.set_value(label, value)
+        _poll(lambda: session.panel.h_config.value == "flaps_norm = 0.6; gear = 1")
+        client.click_button("Compute / show")
+        _poll(lambda: session.section is not None and "flaps_norm" in session.section.attrs["spec"]["fixed"], 120)
+        session.wait(60)
+        sec = session.section
+        spec = SectionSpec.from_dict(sec.attrs["spec"])
+        assert dict(spec.fixed) == {"flaps_norm": 0.6, "gear": 1.0, "omega_v": 0.0}
+        want = compute(spec, boundaries=False)
+        clean = compute(_spec_737({"omega_v": 0.0}), boundaries=False)
+        assert want.attainable.sum() >= 6
+        np.testing.assert_allclose(sec["u"], want["u"], atol=1e-9, equal_nan=True)
+        # flaps and gear move the trim: the elevator of the same points differs by > 0.5 deg
+        both = want.attainable & clean.attainable
+        assert np.max(np.abs(want["u"][..., 0][both] - clean["u"][..., 0][both])) > np.radians(0.5)
+        # another aircraft without levers: the field goes, and the form carries none
+        client.set_value("Aircraft", "f16-sl")
+        _poll(lambda: not session.panel.h_config.visible)
+        assert session.panel.read().config == {} and session.panel.h_config.value == ""
+    finally:
+        session.cancel()
+        session.wait(10)
+        client.close()
+
+
+def test_a_section_with_configuration_shows_it_in_the_form(served):
+    """A section (or preset) whose spec carries configuration parameters writes them into the
+    Configuration field, in display units (flaps in deg), and reading the form back gives the
+    same spec (so Compute shows that section, not the clean aircraft's)."""
+    from aeset.app.form import Form
+    from aeset.engine.compute import compute
+    from aeset.engine.units import DEG
+
+    ex, session, own = served
+    spec = _spec_737({"flaps_norm": 0.25, "speedbrake": 0.5, "omega_v": 0.0})
+    sec = compute(spec, boundaries=False)
+    session.show(sec, "a file", sync_form=True)
+    p = session.panel
+    assert p.h_config.visible and p.h_aircraft.value == "jsbsim:737"
+    assert Form.from_spec(spec).config == {"flaps_norm": 0.25, "speedbrake": 0.5}
+    assert {k.strip(): float(v) for k, v in (x.split("=") for x in p.h_config.value.split(";"))} == \
+        {"flaps_norm": 0.25, "speedbrake": 0.5}
+    assert "flaps_norm" not in p.h_fixed.value    # levers are not maneuver parameters
+    assert p.read().to_spec() == spec
+    # an angle: the A320's flaps (its FCS gives degrees) show in degrees
+    session._write_form(Form.from_spec(replace(_spec_737({"flaps": 20 * DEG, "omega_v": 0.0}), aircraft="jsbsim:A320")))
+    assert p.h_config.value == "flaps = 20" and "flaps 0..40 deg" in p.h_config_desc.content
+    assert dict(p.read().to_spec().fixed)["flaps"] == pytest.approx(20 * DEG, rel=1e-12)
+
+
+def test_bad_configuration_values_are_refused_at_their_field(served):
+    from aeset.app.form import Form
+
+    ex, session, own = served
+    session._write_form(Form.from_spec(_spec_737({"omega_v": 0.0})))
+    for text, words in (("flaps_norm = 1.5", "outside 0 .. 1"), ("flaps = 10", "has no parameter 'flaps'"),
+                        ("gear: 1", "cannot read configuration value")):
+        msg = session.set_form(config=text)
+        assert words in msg and "\n" not in msg, msg
+        slot = session.panel.errors["config"]
+        assert slot.visible and words in html.unescape(slot.content)
