@@ -111,3 +111,36 @@ def tab(explorer):
     session.cancel()
     session.wait(10)
     client.close()
+
+
+# -- a section with real alternates: two attainable trims at the same maneuver parameters ---------
+
+def two_branch_specs():
+    """The F/A-18 HARV (reduced system, M 0.4, 5 km) pulling n_z = 3.0 .. 3.1 g at n_y = -0.05 .. 0.05,
+    Omega_V = 0: its lift curve peaks near alpha 47 deg and falls beyond, so each of these load
+    factors is held at two angles of attack, about 37..42 deg (before the lift peak: stable) and
+    51..54 deg (past it: an unstable focus).  A cold compute finds the first (continuation from a
+    default guess at alpha 5 deg); warm-started from an alpha x beta section at alpha 50..58 deg on
+    a grid of the same shape, the Newton seeds land on the second, and the multi-start finds the
+    first again at the same grid points: both kept, one on the grid, the other in
+    ``Section.alternates``.  Returns (the n_z x n_y spec, the alpha x beta warm-start spec)."""
+    from aeset.engine.compute import AxisSpec, SectionSpec
+    from aeset.engine.units import DEG
+
+    nz = SectionSpec("f18-harv", "reduced", ("n_z", "n_y", "omega_v"),
+                     (AxisSpec("n_z", 3.0, 3.1, 6), AxisSpec("n_y", -0.05, 0.05, 3)), fixed=(("omega_v", 0.0),),
+                     title="F/A-18 HARV: n_z x n_y, two trims at each point")
+    ab = SectionSpec("f18-harv", "reduced", ("alpha", "beta", "omega_v"),
+                     (AxisSpec("alpha", 50 * DEG, 58 * DEG, 6), AxisSpec("beta", -1 * DEG, 1 * DEG, 3)),
+                     fixed=(("omega_v", 0.0),))
+    return nz, ab
+
+
+@pytest.fixture(scope="session")
+def two_branch_section():
+    """The n_z x n_y section of ``two_branch_specs`` warm-started from the post-stall alpha x beta
+    section: a computed section whose alternates are other real equilibria."""
+    from aeset.engine.compute import compute
+
+    nz, ab = two_branch_specs()
+    return compute(nz, warm_start=compute(ab, boundaries=False))
