@@ -4,7 +4,7 @@
 returns, ``apply(result)`` runs under the tab's lock, and only if the job is still the tab's
 current one and was not cancelled.  ``cancel()`` (the user's Cancel, a newer choice that
 supersedes the job, the tab closing) sets the job's event under the same lock, so
-either the result was applied before (Cancel then says there is nothing to cancel) or it is
+either the result was applied before (Cancel then leaves the status line saying what was shown) or it is
 never applied, even when the work itself finished before it looked at the event.  Starting a
 job stops the previous one, so only the newest can ever apply: results land in order.
 
@@ -127,7 +127,9 @@ class Jobs:
     def wait(self, timeout: float = 30.0) -> bool:
         """Block until every job of this tab has ended; True if they did (tests, bench)."""
         t0 = time.monotonic()
-        for t in list(self._threads):
+        with self.lock:  # start() lists a thread and starts it under the lock: never one not yet started
+            threads = list(self._threads)
+        for t in threads:
             t.join(max(0.0, timeout - (time.monotonic() - t0)))
         return not any(t.is_alive() for t in self._threads)
 

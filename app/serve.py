@@ -54,14 +54,15 @@ class Explorer:
                  verbose: bool = False, jsbsim_dirs=(), cache_max_bytes: int | None = None,
                  max_computations: int = DEFAULT_CONCURRENT):
         self.data_dirs = tuple(Path(d) for d in data_dirs)
-        from aeset.engine.jsbsim.aircraft import offered
-
-        # JSBSim models offered to every tab: the shipped ones aeset supports and those of
-        # --jsbsim-dir; a tab can pick only from this list, never name a file itself
-        self.jsbsim_names = tuple(offered(tuple(Path(d) for d in jsbsim_dirs)))
-        self.atlases = Atlases([atlases_dir], atlas_files)
         self.cache = SectionCache(cache_dir, extra_dirs=self.data_dirs, max_bytes=cache_max_bytes,
                                   on_warning=lambda text: log.warning("%s", text))
+        from aeset.engine.jsbsim.listing import offered
+
+        # JSBSim models offered to every tab: the shipped ones aeset supports and those of
+        # --jsbsim-dir; a tab can pick only from this list, never name a file itself.  Their
+        # support status comes from the cache's listing (a model is built when a tab picks it)
+        self.jsbsim_names = tuple(offered(tuple(Path(d) for d in jsbsim_dirs), cache_dir=self.cache.root))
+        self.atlases = Atlases([atlases_dir], atlas_files)
         self.slots = ComputeSlots(max_computations)
         wire.install()  # a message that does not decode is one log line, not a closed connection
         _limit_arenas()  # before the tabs' threads start allocating

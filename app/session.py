@@ -38,6 +38,7 @@ from .live_steps import LiveSteps
 from .panel import CUSTOM, Panel, esc, guarded, user
 from .view import View, ViewOptions
 
+NOTHING_TO_CANCEL = " (nothing left to cancel)"  # what Cancel adds to the status line when no job runs
 
 
 class Session(Choosing, PointDepth, Exporting, LiveSteps):
@@ -169,9 +170,16 @@ class Session(Choosing, PointDepth, Exporting, LiveSteps):
 
     @guarded
     def cancel(self) -> str:
-        if self.jobs.cancel():  # its result will never be shown: cancelled now, for the user
-            return self.say("cancelled")
-        return self.say("nothing to cancel")
+        """Cancel the tab's job.  With none running (it ended just before: a Cancel pressed as a
+        cached or quick result lands), the status line keeps saying what is shown, with the note:
+        viser sends only the newest text of a status line that changed twice between two of its
+        sends, so a bare "nothing to cancel" was all the browser got, and the result it had just
+        shown went unannounced."""
+        with self.lock:
+            if self.jobs.cancel():  # its result will never be shown: cancelled now, for the user
+                return self.say("cancelled")
+            shown = self.message.removesuffix(NOTHING_TO_CANCEL)
+            return self.say(shown + NOTHING_TO_CANCEL if shown else "nothing to cancel", error=self.error)
 
     def close(self) -> None:
         """The tab went away: stop its work (the server drops the session)."""

@@ -74,6 +74,44 @@ class ViserClient:
                     raise TimeoutError("no matching message")
                 self._cond.wait(left)
 
+    @staticmethod
+    def _apply(state: dict, m: dict) -> dict:
+        if m["type"] == "GuiUpdateMessage":
+            return {**state, **m["updates"]}
+        if m["type"] == "GuiRemoveMessage":
+            return {}
+        return dict(m["props"]) if isinstance(m.get("props"), dict) else state
+
+    def props(self, uuid: str, until: int | None = None) -> dict:
+        """The GUI element's properties as the browser holds them after the first ``until``
+        messages (all so far by default): its creation's props with every later update applied.
+        viser sends a property only when it changed, and of several changes between two of its
+        sends only the newest, so a wait for one particular update can miss what the page shows."""
+        state: dict = {}
+        with self._cond:
+            for _, m in self.messages[:until]:
+                if m.get("uuid") == uuid:
+                    state = self._apply(state, m)
+        return state
+
+    def wait_props(self, uuid: str, pred, timeout: float = 10.0, since: int = 0) -> tuple[float, dict]:
+        """(receive time, props) of the first message from index ``since`` on after which the
+        element's props (as in ``props``) satisfy ``pred``."""
+        deadline = time.monotonic() + timeout
+        with self._cond:
+            state, k = self.props(uuid, since), since
+            while True:
+                for t, m in self.messages[k:]:
+                    k += 1
+                    if m.get("uuid") == uuid:
+                        state = self._apply(state, m)
+                        if pred(state):
+                            return t, state
+                left = deadline - time.monotonic()
+                if left <= 0:
+                    raise TimeoutError(f"the element never reached the state waited for (now {str(state)[:200]})")
+                self._cond.wait(left)
+
     def count(self) -> int:
         with self._cond:
             return len(self.messages)

@@ -98,6 +98,7 @@ class Tab:
         hint = next(i for i, m in enumerate(msgs) if "Click a marker" in str(m.get("props", {}).get("content", "")))
         self.spectrum_uuid = next(m["uuid"] for m in msgs[hint:] if m["type"] == "GuiPlotlyMessage")
         self.shown: str | None = "f16-fig6a"  # the server's default section (app/serve.py DEFAULT_PRESETS)
+        self.selected: tuple | None = None  # the clicked grid point in the section shown
         self.sections = {}
 
     def section(self, name: str) -> Section:
@@ -106,21 +107,21 @@ class Tab:
         return self.sections[name]
 
     def status_after(self, since: int, done, timeout: float) -> str:
-        """The first status line from message ``since`` on for which ``done(text)``; an error-coloured
-        one counts as an error (and ends the wait)."""
-        def pred(m):
-            if m["type"] != "GuiUpdateMessage" or m["uuid"] != self.msg_uuid or "content" not in m["updates"]:
-                return False
-            html = m["updates"]["content"]
+        """The status line as the page holds it, from message ``since`` on, once ``done(text)``; an
+        error-coloured one counts as an error (and ends the wait).  viser sends only a line's newest
+        text between two of its sends, so the line is read as a state (ViserClient.props), not
+        as one particular message."""
+        def pred(props):
+            html = props.get("content", "")
             return ERROR_COLOUR in html or done(_text(html))
         try:
-            _, m = self.c.wait_for(pred, timeout=timeout, since=since)
+            _, props = self.c.wait_props(self.msg_uuid, pred, timeout=timeout, since=since)
         except TimeoutError:
             seen = [_text(m["updates"]["content"]) for m in self.c.find(
                 lambda m: m["type"] == "GuiUpdateMessage" and m["uuid"] == self.msg_uuid
                 and "content" in m["updates"], since=since)]
             raise TimeoutError(f"no answer in {timeout:g} s; status lines meanwhile: {seen[-4:]}") from None
-        html = m["updates"]["content"]
+        html = props["content"]
         if ERROR_COLOUR in html:
             raise RuntimeError(f"status: {_text(html)[:120]}")
         return _text(html)
@@ -131,18 +132,25 @@ class Tab:
         n = self.c.count()
         self.c.set_value("Paper preset", name)
         self.status_after(n, lambda t: t.startswith(("bundled", "cached", "computed")), 60)
-        self.shown = name
+        self.shown, self.selected = name, None
 
     def click(self):
+        """Click an attainable marker other than the selected one (a second click on the selected
+        point changes nothing on the page, so viser sends nothing), until its spectrum shows."""
         sec = self.section(self.shown)
-        att = np.argwhere(sec.attainable)
+        att = [tuple(a) for a in np.argwhere(sec.attainable) if tuple(a) != self.selected]
         i, j = att[self.rng.integers(len(att))]
         p = scene.layout_for(sec).positions(np.array([i]), np.array([j]))[0]
         n = self.c.count()
+        before = self.c.props(self.spectrum_uuid)
         t0 = time.perf_counter()
         self.c.click_scene(p + [0, 0, 10.0], (0, 0, -1.0))
-        t, _ = self.c.wait_for(lambda m: m["type"] == "GuiUpdateMessage" and m["uuid"] == self.spectrum_uuid
-                               and "_plotly_json_str" in m["updates"], timeout=30, since=n)
+        # shown: visible, with a figure other than the one held before (the same figure again, only
+        # made visible, when this point was clicked in this section before a preset round trip)
+        t, _ = self.c.wait_props(self.spectrum_uuid, lambda s: s.get("visible") and (
+            not before.get("visible") or s.get("_plotly_json_str") != before.get("_plotly_json_str")),
+            timeout=30, since=n)
+        self.selected = (i, j)
         self.stats.latency.append(t - t0)
 
     def compute(self, cancel: bool):
@@ -159,7 +167,7 @@ class Tab:
             self.c.click_button("Cancel")
         text = self.status_after(n, lambda t: t.startswith(("cached", "computed", "cancelled")), 120)
         self.stats.outcome[text.split()[0].rstrip(":")] += 1
-        self.shown = None  # another grid (or none) is shown: clicks need its layout, so a preset first
+        self.shown, self.selected = None, None  # another grid (or none): clicks need its layout, so a preset first
 
     def act(self):
         if self.shown is None:

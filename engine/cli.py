@@ -290,7 +290,7 @@ def cmd_aircraft(args) -> int:
         for cname, ch in read_choices(ac.path).items():
             opts = ", ".join(f"{o}{' (default)' if o == ch['default'] else ''}" for o in ch["options"])
             print(f"{'':<10} --choice {cname}=  {ch.get('label', '')}: {opts}")
-    from .jsbsim.aircraft import support_status
+    from .jsbsim.listing import support_status
 
     rows = support_status()
     print(f"\nJSBSim models (--aircraft jsbsim:NAME, or jsbsim:PATH.xml for your own), "

@@ -176,3 +176,60 @@ def test_bad_configuration_values_are_refused_at_their_field(served):
         assert words in msg and "\n" not in msg, msg
         slot = session.panel.errors["config"]
         assert slot.visible and words in html.unescape(slot.content)
+
+
+def test_start_up_lists_the_models_from_the_cache_and_builds_one_when_picked(tmp_path, monkeypatch):
+    """Seen: every start built all ~35 shipped models just to list them (4.2 s at load 6).  A start
+    with the listing in its cache builds none and offers the same names; a model whose file changed
+    is built again (its status is never taken from another file); a picked model is built then."""
+    from aeset.engine.jsbsim import aircraft as jac
+    from aeset.engine.jsbsim import listing
+
+    from conftest import open_tab
+
+    built = []
+
+    class Counting(jac.JSBSimModel):  # the real model, counted
+        def __init__(self, path, key=None):
+            built.append(key)
+            super().__init__(path, key)
+
+    def fresh_process():  # what a new server process starts with: nothing built in memory
+        monkeypatch.setattr(jac, "_CACHE", {})
+        monkeypatch.setattr(listing, "_MEMORY", {})
+        built.clear()
+
+    monkeypatch.setattr(jac, "JSBSimModel", Counting)
+    own = tmp_path / "models"
+    shutil.copytree(shipped_models()["f16"].parent, own / "myf16")
+    mine = own / "myf16" / "myf16.xml"
+    (own / "myf16" / "f16.xml").rename(mine)
+    cache = tmp_path / "cache"
+    fresh_process()
+    ex = Explorer(port=free_port(), cache_dir=cache, jsbsim_dirs=[own])  # an empty cache: all built, once
+    names, n_models = ex.jsbsim_names, len(shipped_models()) + 1
+    ex.stop()
+    assert sorted(built) == sorted(list(shipped_models()) + ["myf16"]), "each model built exactly once"
+    assert (cache / listing.FILE).is_file()
+    fresh_process()
+    ex = Explorer(port=free_port(), cache_dir=cache, jsbsim_dirs=[own])
+    try:
+        assert built == [] and ex.jsbsim_names == names and len(names) < n_models  # unsupported ones left out
+        client, session = open_tab(ex)
+        assert built == []  # a tab opens on a built-in aircraft
+        client.set_value("Aircraft", "jsbsim:c172p")
+        t0 = time.monotonic()
+        while "JSBSim c172p" not in session.panel.h_caveat.content:
+            assert time.monotonic() - t0 < 120, "the picked model's caveat never showed"
+            time.sleep(0.05)
+        assert built == ["c172p"]
+        client.close()
+    finally:
+        ex.stop()
+    mine.write_text(mine.read_text() + "\n<!-- changed -->\n")
+    fresh_process()
+    ex = Explorer(port=free_port(), cache_dir=cache, jsbsim_dirs=[own])
+    try:
+        assert built == ["myf16"] and ex.jsbsim_names == names
+    finally:
+        ex.stop()

@@ -316,33 +316,3 @@ def _files(path: Path) -> list[Path]:
         if d.is_dir():
             out += [p for p in d.iterdir() if p.suffix == ".xml"]
     return out
-
-
-def offered(dirs=()) -> list[str]:
-    """The JSBSim aircraft a server offers: every supported shipped model, then the supported
-    models in the given folders (``DIR/*.xml`` and ``DIR/NAME/NAME.xml``), as ``jsbsim:`` names."""
-    out = [PREFIX + name for name, ok, _ in support_status() if ok]
-    for d in dirs:
-        d = Path(d)
-        for f in sorted(list(d.glob("*.xml")) + list(d.glob("*/*.xml"))):
-            if f.parent != d and f.stem != f.parent.name:
-                continue
-            try:
-                if b"<fdm_config" in f.read_bytes()[:4000]:
-                    load_jsbsim(PREFIX + str(f.resolve()))
-                    out.append(PREFIX + str(f.resolve()))
-            except (JSBSimError, OSError):
-                continue
-    return out
-
-
-def support_status() -> list[tuple[str, bool, str]]:
-    """(name, supported, label or the one-line reason) for every shipped model."""
-    out = []
-    for name in shipped_models():
-        try:
-            ac = load_jsbsim(PREFIX + name)
-            out.append((name, True, ac.label))
-        except JSBSimError as e:
-            out.append((name, False, str(e).split(": ", 1)[-1] if "xml" in str(e) else str(e)))
-    return out
