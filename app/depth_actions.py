@@ -8,17 +8,32 @@ section (``flight.FlightView``), which stays as it is.
 """
 from __future__ import annotations
 
+import functools
+import json
 from dataclasses import replace
+
+import plotly.graph_objects as go
 
 from aeset.engine.errors import AesetError, SpecError
 from aeset.engine.linear import linear_model
 from aeset.engine.point import point_report, section_point
 from aeset.engine.simulate import simulate
 
-from . import figures, scene
+from . import figures, live_figures, scene
 from .chain import point_text
 from .depth import PERTURBATIONS, depth_html, simulation_figure
 from .panel import COLOURINGS, guarded
+
+
+SPECTRUM_TITLE = "Eigenvalues at the point"
+
+
+@functools.lru_cache(maxsize=1)
+def _spectrum_base() -> dict:
+    """The clicked point's spectrum figure as JSON, made (and validated) by plotly once per process:
+    a click refills its data (live_figures.spectrum_dict, checked against figures.spectrum_figure),
+    which costs well under a millisecond where building and validating the figure took ~120 ms quiet."""
+    return live_figures.spectrum_base(SPECTRUM_TITLE)
 
 
 class PointDepth:
@@ -47,11 +62,11 @@ class PointDepth:
             ident = self.chain.identity("point")
             self.panel.h_point.content = figures.point_html(sec, idx)
             attainable = bool(sec.attainable[idx])
-            if attainable:
-                fig = figures.spectrum_figure(sec["eigenvalues"][idx], title="Eigenvalues at the point",
-                                              subtitle=ident.label())
-                self.chain.put_figure("spectrum", ident, fig)
-                self.panel.h_spectrum.figure = fig
+            if attainable:  # figures.spectrum_figure's JSON, refilled without plotly's validation
+                d = live_figures.spectrum_dict(_spectrum_base(), sec["eigenvalues"][idx], SPECTRUM_TITLE,
+                                               ident.label())
+                self.chain.put_figure("spectrum", ident, go.Figure(d, _validate=False))  # for exports
+                self.panel.h_spectrum._plotly_json_str = json.dumps(d)  # what its figure setter sends
             self.panel.h_spectrum.visible = attainable
             self._show_depth(sec, idx)
             self.view.show_point(idx)

@@ -19,10 +19,11 @@ import time
 import numpy as np
 import pytest
 
-from aeset.app import scene
+from aeset.app import figures, scene
 from aeset.app.session import NOTHING_TO_CANCEL
 
 from conftest import settle
+from test_live_app import _norm
 
 DELAYS = (0.0, 0.02, 0.05, 0.1, 0.2, 0.3)  # s between Compute and Cancel (the bench: 0.05-0.3)
 CACHED = ((8, 8), (8, 9), (9, 8))  # small alpha x beta grids over the default section's ranges
@@ -128,6 +129,12 @@ def test_the_page_holds_the_clicked_points_spectrum(explorer, tab):
         return client.props(spec)["_plotly_json_str"]
 
     fig_a = click(a)
+    # what is drawn is the figure plotly builds and validates (the click refills its JSON without
+    # validation: figures.spectrum_figure took ~120 ms of a click quiet), and so is what is exported
+    want = json.loads(figures.spectrum_figure(sec["eigenvalues"][a], title="Eigenvalues at the point",
+                                              subtitle=session.chain.identity("point").label()).to_json())
+    assert _norm(json.loads(fig_a)) == _norm(want)  # equal numbers, whether sent as lists or typed arrays
+    assert _norm(json.loads(session.figure("spectrum").to_json())) == _norm(want)
     n = client.count()
     assert click(a) == fig_a
     settle(client)
