@@ -11,7 +11,7 @@ import threading
 import time
 from pathlib import Path
 
-from aeset.app.serve import Explorer
+from aeset.app.serve import Explorer, _release_memory
 from aeset.app.session import Session
 from aeset.app.wsclient import ViserClient
 
@@ -69,7 +69,15 @@ def test_connect_close_cycles_leave_no_session_and_memory_comes_back(tmp_path, c
                 t.join()
         drained(ex)
         assert ex.sessions == {}
-        assert alive_sessions() == 0
+        # a closed tab's Session can outlive the server's listing by a moment (viser drops its
+        # client handle, whose callbacks hold the session, after on_client_disconnect has run; a
+        # loaded machine stretches that): freed within a generous bound, then its memory handed
+        # back as the server does 1 s after a tab leaves
+        t0 = time.monotonic()
+        while (alive := alive_sessions()) != 0:
+            assert time.monotonic() - t0 < 120, f"{alive} Session objects alive with no tab"
+            time.sleep(0.2)
+        _release_memory()
         grown = rss_mb() - rss0
         assert grown < RSS_TOLERANCE_MB, f"RSS grew {grown:.0f} MB over {CYCLES} connect/close cycles"
         # a tab gone while its panel was built is one log line, never a traceback

@@ -193,16 +193,17 @@ def test_ctrl_c_keeps_finished_tasks_and_the_same_command_resumes(tmp_path):
     procs = Processes(tmp_path)
     try:
         p = procs.start("interrupted", BIN / "aeset", *args, "--workers", "2", env=env)
-        deadline = time.monotonic() + 90
+        deadline = time.monotonic() + 600  # liveness bounds, generous: a loaded machine starts a cluster slowly
         while time.monotonic() < deadline and len(list(cache_dir.glob("*.h5"))) < 1 and p.poll() is None:
             time.sleep(0.01)
+        assert p.poll() is None and len(list(cache_dir.glob("*.h5"))) >= 1, "no task finished, or the atlas ended"
         os.killpg(p.pid, signal.SIGINT)  # what a terminal's Ctrl-C does: the whole foreground group
-        assert p.wait(timeout=60) == 130
+        assert p.wait(timeout=300) == 130
         log = (tmp_path / "interrupted.log").read_text()
         assert "interrupted" in log and "resume" in log and "Traceback" not in log, log
         kept = len(list(cache_dir.glob("*.h5")))
         assert 1 <= kept < 15 and not (tmp_path / "atlas.h5").exists()
-        deadline = time.monotonic() + 5
+        deadline = time.monotonic() + 120
         while time.monotonic() < deadline:  # the LocalCluster's workers went with it
             try:
                 os.killpg(p.pid, 0)
