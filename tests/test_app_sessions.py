@@ -69,10 +69,11 @@ def test_connect_close_cycles_leave_no_session_and_memory_comes_back(tmp_path, c
                 t.join()
         drained(ex)
         assert ex.sessions == {}
-        # a closed tab's Session can outlive the server's listing by a moment (viser drops its
-        # client handle, whose callbacks hold the session, after on_client_disconnect has run; a
-        # loaded machine stretches that): freed within a generous bound, then its memory handed
-        # back as the server does 1 s after a tab leaves
+        # a closed tab's Session can outlive the server's lists by a moment (Explorer._connect closes
+        # an early-gone tab's session after taking it off the connecting list; viser's disconnect
+        # coroutine holds the client handle, whose callbacks hold the session, until its callbacks
+        # return; a loaded machine stretches both): freed within a generous bound, then its memory
+        # handed back as the server does 1 s after a tab leaves
         t0 = time.monotonic()
         while (alive := alive_sessions()) != 0:
             assert time.monotonic() - t0 < 120, f"{alive} Session objects alive with no tab"
