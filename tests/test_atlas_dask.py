@@ -214,8 +214,8 @@ def test_ctrl_c_keeps_finished_tasks_and_the_same_command_resumes(tmp_path):
             raise AssertionError("processes of the interrupted atlas outlived it")
     finally:
         procs.stop_all()
-    run = json.loads(_cli(*args, "--serial", env=env).stdout)["run"]
-    assert run["from_cache"] == kept and run["computed"] == 15 - kept
+    run = json.loads(_cli(*args, "--serial", env=env, timeout=1800).stdout)["run"]  # 40 x 40 tasks serially:
+    assert run["from_cache"] == kept and run["computed"] == 15 - kept              # 240 s was short at load 18
     fresh_env = dict(os.environ, AESET_CACHE=str(tmp_path / "fresh"))
-    _cli(*args[:-3], "-o", tmp_path / "fresh.h5", "--serial", env=fresh_env)
+    _cli(*args[:-3], "-o", tmp_path / "fresh.h5", "--serial", env=fresh_env, timeout=1800)
     assert_atlases_equal(tmp_path / "atlas.h5", tmp_path / "fresh.h5")
