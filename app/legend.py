@@ -22,11 +22,12 @@ def boundary_kinds(sec: Section) -> tuple[str, ...]:
 
 
 def legend_html(present: dict[str, int] | None = None, *, boundary: bool = False, curves=(), alternates: int = 0,
-                limits=()) -> str:
+                limits=(), detail: str = "fine") -> str:
     """The marker legend as inline SVG (class -> shape and colour), with counts if given, the
     boundary curves' or surfaces' colours for the ``curves`` kinds shown and, for a stack's
     attainability surface, the colour of each limiting variable in ``limits`` (the groups its
-    surface is split into, ``surfaces.surface_groups``)."""
+    surface is split into, ``surfaces.surface_groups``).  ``detail`` 'coarse' (a dense grid,
+    ``scene.Layout.detail``) says how the scene's coarse glyphs differ from the shapes shown."""
     rows = []
     for c in StabilityClass.classes():
         n = "" if present is None else f" ({present.get(c.key, 0)})"
@@ -35,6 +36,9 @@ def legend_html(present: dict[str, int] | None = None, *, boundary: bool = False
     n = "" if present is None else f" ({present.get('unattainable', 0)})"
     rows.append(f"<span style='display:inline-block;min-width:48%;font-size:12px'>"
                 f"{UNATTAINABLE.svg()} unattainable{n}</span>")
+    if detail == "coarse":
+        rows.append(f"<div style='{_SMALL}'>dense grid: in the scene a disc is drawn as a hexagon and a ring "
+                    f"as a hexagonal ring</div>")
     if boundary:
         rows.append("<div style='font-size:12px;margin-top:2px'>boundary, limited by: " + " ".join(
             f"<span style='color:{rgb(c)}'>&#9632; {k}</span>" for k, c in LIMIT_COLORS.items()) + "</div>")

@@ -16,7 +16,7 @@ from .style import marker_mesh
 
 def merged_geometry(m: scene.MarkerSet, r: float) -> tuple[np.ndarray, np.ndarray]:
     """Vertices (V, 3) float32 and faces (F, 3) uint32 of every marker of ``m`` in one mesh."""
-    v, f = marker_mesh(m.glyph)
+    v, f = marker_mesh(m.glyph, m.detail)
     n = len(m.positions)
     verts = (m.positions[:, None, :] + r * v[None, :, :]).reshape(-1, 3).astype(np.float32)
     faces = (f[None, :, :] + (np.arange(n, dtype=np.uint32) * len(v))[:, None, None]).reshape(-1, 3)

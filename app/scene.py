@@ -7,7 +7,8 @@ Layout.  The section plane is the scene's z = const plane; axis 0 of the section
 scene x, axis 1 along scene y, each mapped onto [0, EXTENT] whatever its units, so a
 40 x 40 alpha x beta grid and a 40 x 40 Mach x altitude grid look alike.  A stack (3 axes)
 puts slice k at z = k * layer_gap.  Markers are flat meshes in their plane, one mesh per
-stability class (the paper's Fig. 2 shapes, from ``style``), sized from the grid spacing.
+stability class (the paper's Fig. 2 shapes, from ``style``), sized from the grid spacing, with
+fewer triangles on a dense grid (``Layout.detail``).
 """
 from __future__ import annotations
 
@@ -28,6 +29,10 @@ from .surfaces import curve_segments, surface_meshes  # noqa: F401  (re-exported
 EXTENT = 10.0  # scene units spanned by each in-plane axis
 STACK_HEIGHT = 6.0  # scene units spanned by a stack's layers (at most MAX_LAYER_GAP apart)
 MAX_LAYER_GAP = 2.0
+# above this many points along an in-plane axis the markers take their coarse meshes (a disc a
+# hexagon, a ring a hexagonal ring): at 1280 x 800 the section spans about 560 pixels, a marker
+# of a 61-point axis about 7
+COARSE_POINTS = 60
 
 @dataclass(frozen=True)
 class Layout:
@@ -50,6 +55,12 @@ class Layout:
         if self.layers < 2:
             return 0.0
         return min(MAX_LAYER_GAP, STACK_HEIGHT / (self.layers - 1))
+
+    @property
+    def detail(self) -> str:
+        """The markers' mesh detail (``style.DETAILS``): 'coarse' on a grid of more than
+        ``COARSE_POINTS`` points along an in-plane axis, where a marker spans a few pixels."""
+        return "coarse" if max(self.shape[:2]) > COARSE_POINTS else "fine"
 
     @property
     def marker_radius(self) -> float:
@@ -114,6 +125,7 @@ class MarkerSet:
     color: tuple[int, int, int]
     positions: np.ndarray
     indices: np.ndarray
+    detail: str = "fine"  # the glyph mesh's level of detail (Layout.detail)
 
 
 def class_markers(section: Section, layout: Layout, layer: int = 0) -> list[MarkerSet]:
@@ -127,7 +139,7 @@ def class_markers(section: Section, layout: Layout, layer: int = 0) -> list[Mark
             continue
         idx = np.stack([i, j], axis=1) if len(section.shape) == 2 else np.stack([i, j, np.full_like(i, layer)], axis=1)
         st = CLASS_STYLE[key]
-        out.append(MarkerSet(key, st.name, st.glyph, st.color, layout.positions(i, j, layer), idx))
+        out.append(MarkerSet(key, st.name, st.glyph, st.color, layout.positions(i, j, layer), idx, layout.detail))
     return out
 
 
@@ -146,7 +158,8 @@ def level_markers(section: Section, layout: Layout, variable: str, layer: int = 
         if i.size == 0:
             continue
         idx = np.stack([i, j], axis=1) if len(section.shape) == 2 else np.stack([i, j, np.full_like(i, layer)], axis=1)
-        out.append(MarkerSet(f"level{level}", name, "disc", HQ_COLORS[level], layout.positions(i, j, layer), idx))
+        out.append(MarkerSet(f"level{level}", name, "disc", HQ_COLORS[level], layout.positions(i, j, layer), idx,
+                             layout.detail))
     return out
 
 

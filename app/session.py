@@ -25,7 +25,7 @@ from aeset.engine.errors import AesetError, SpecError
 from aeset.engine.lines import compute_line
 from aeset.engine.section import Section
 
-from . import figures
+from . import figures, scene
 from .chain import Chain, condition_text
 from .choose import Choosing
 from .depth_actions import PointDepth
@@ -242,7 +242,7 @@ class Session(Choosing, PointDepth, Exporting, LiveSteps):
                                                           if self.panel.h_curves.value else (),
                                                           alternates=len(sec.alternates),
                                                           limits=self.view.surface_groups if self.panel.h_curves.value
-                                                          else ())
+                                                          else (), detail=scene.layout_for(sec).detail)
         self.panel.h_info.content = figures.info_html(sec, condition_text(sec))
 
     @guarded

@@ -28,13 +28,19 @@ def rgb(c) -> str:
 
 
 # -- glyph meshes (unit radius, in the xy plane, facing +z) -------------------------------
-# Few triangles: a 100 x 100 section draws 10,000 of them in software WebGL, so a disc is a
-# 12-gon (12 triangles), not a 32-gon; at marker size (a few pixels) the difference is not seen.
+# Few triangles: in software WebGL a frame's cost grows with the triangles drawn, and a 100 x 100
+# section draws 10,000 markers.  A convex shape is a fan from one corner (n - 2 triangles for an
+# n-gon, no centre vertex); a disc is a 12-gon, not a 32-gon.  Each glyph has a second, coarser
+# mesh (``DETAILS``) for dense grids, where a marker spans a few pixels (``scene.Layout.detail``):
+# the disc a hexagon, the ring a hexagonal ring, the other shapes as they are.
+
+DETAILS = ("fine", "coarse")
+
 
 def _polygon(n: int, r: float = 1.0, phase: float = 0.0):
     ang = phase + 2 * np.pi * np.arange(n) / n
-    v = np.concatenate([[[0.0, 0.0, 0.0]], np.stack([r * np.cos(ang), r * np.sin(ang), np.zeros(n)], 1)])
-    f = np.array([[0, 1 + k, 1 + (k + 1) % n] for k in range(n)])
+    v = np.stack([r * np.cos(ang), r * np.sin(ang), np.zeros(n)], 1)
+    f = np.array([[0, k, k + 1] for k in range(1, n - 1)])
     return v, f
 
 
@@ -70,11 +76,14 @@ class Glyph:
     mesh: Callable[[], tuple]  # () -> (vertices (V, 3), faces (F, 3)), unit radius
     plotly: str  # plotly marker symbol
     svg: str  # SVG body in a 16 x 16 box, '{c}' for the colour
+    coarse: Callable[[], tuple] | None = None  # the mesh on dense grids (None: ``mesh``)
 
 
 GLYPHS: dict[str, Glyph] = {
-    "disc": Glyph(lambda: _polygon(12), "circle", "<circle cx='8' cy='8' r='6' fill='{c}'/>"),
-    "ring": Glyph(_ring, "circle-open", "<circle cx='8' cy='8' r='5' fill='none' stroke='{c}' stroke-width='2.4'/>"),
+    "disc": Glyph(lambda: _polygon(12), "circle", "<circle cx='8' cy='8' r='6' fill='{c}'/>",
+                  coarse=lambda: _polygon(6)),
+    "ring": Glyph(_ring, "circle-open", "<circle cx='8' cy='8' r='5' fill='none' stroke='{c}' stroke-width='2.4'/>",
+                  coarse=lambda: _ring(6)),
     "cross": Glyph(lambda: _bars([45, -45]), "x-thin-open",
                    "<path d='M3 3L13 13M13 3L3 13' stroke='{c}' stroke-width='2.6'/>"),
     "asterisk": Glyph(lambda: _bars([90, 30, -30], half_width=0.14), "asterisk-open",
@@ -242,11 +251,15 @@ def class_style(code_or_key) -> ClassStyle:
     return CLASS_STYLE[key]
 
 
-def marker_mesh(glyph: str) -> tuple[np.ndarray, np.ndarray]:
-    """(vertices (V, 3) float32, faces (F, 3) uint32) of a unit marker of the given glyph."""
+def marker_mesh(glyph: str, detail: str = "fine") -> tuple[np.ndarray, np.ndarray]:
+    """(vertices (V, 3) float32, faces (F, 3) uint32) of a unit marker of the given glyph, at a
+    level of ``DETAILS`` ('coarse': the mesh for dense grids)."""
     if glyph not in GLYPHS:
         raise ValueError(f"unknown marker glyph {glyph!r}")
-    v, f = GLYPHS[glyph].mesh()
+    if detail not in DETAILS:
+        raise ValueError(f"unknown marker detail {detail!r}; one of {', '.join(DETAILS)}")
+    g = GLYPHS[glyph]
+    v, f = (g.coarse or g.mesh)() if detail == "coarse" else g.mesh()
     return np.asarray(v, dtype=np.float32), np.asarray(f, dtype=np.uint32)
 
 
@@ -257,4 +270,4 @@ def glyph_svg(glyph: str, color, size: int = 16) -> str:
 
 __all__ = ["MODE_COLORS", "HQ_COLORS", "scene_color", "scene_mesh_color", "drawn_color", "SCENE_AMBIENT", "CLASS_STYLE", "ClassStyle", "GLYPHS", "Glyph", "UNATTAINABLE",
            "LINE_COLOR", "FRAME_COLOR", "LIMIT_COLORS", "EVENT_STYLE", "CURVE_STYLE", "class_style", "limit_group",
-           "marker_mesh", "glyph_svg", "rgb"]
+           "marker_mesh", "DETAILS", "glyph_svg", "rgb"]

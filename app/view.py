@@ -32,7 +32,10 @@ from .style import (CURVE_STYLE, FRAME_COLOR, LIMIT_COLORS, LINE_COLOR, SCENE_AM
 
 PANEL_PX = 336  # viser's medium control panel (20 em of 16 px) and its margin
 FAINT = 0.25  # how much of its class colour a dot of a stack's other layers keeps (the rest white)
-FAINT_DOT = 1.2  # a faint dot's diameter, in marker radii (a glyph spans 2; a dot is not foreshortened)
+# a faint dot's point_size, in marker radii: viser draws a dot 2 point sizes wide (1.6 radii), a little
+# narrower than a glyph (2 radii) and clear of its neighbours; in software WebGL a dot costs about its
+# pixels (bench/app_orbit.py)
+FAINT_DOT = 0.8
 SURFACE_OPACITY = 0.35  # the boundary surfaces of a stack: translucent, the markers show through
 
 
@@ -172,7 +175,7 @@ class View:
         """The markers coloured by a level variable (one disc mesh per level and layer), built once."""
         if variable not in self.level_handles:
             sec, lay, sc = self.section, self.layout, self.client.scene
-            v, f = marker_mesh("disc")
+            v, f = marker_mesh("disc", lay.detail)
             hs = []
             with self.client.atomic():
                 for k in range(lay.layers):
@@ -189,7 +192,7 @@ class View:
         """One class's markers on one layer.  'merged' (the default): one plain mesh holding
         every marker's triangles, placed here; 'batched': one instanced mesh.  In software
         WebGL the plain mesh orbits faster (bench/app_orbit.py): no per-instance work per frame."""
-        v, f = marker_mesh(m.glyph)
+        v, f = marker_mesh(m.glyph, m.detail)
         n = len(m.positions)
         sc = self.client.scene
         if self.marker_mode == "batched":

@@ -11,16 +11,24 @@ dots, the tick labels and the title):
   ``draw_before``): glyph meshes on every layer, the layers other than the highlighted one
   translucent (opacity 0.25), lines 'world'-thick, the stack's surfaces unsimplified and in one
   colour;
+- 'last': the explorer's view as it was before the glyphs' levels of detail (drawn here by
+  ``draw_last``): the view below with every marker mesh given the glyphs of then (a polygon
+  fanned from its centre: a disc 12 triangles, a ring 24, on any grid) and a stack's faint dots
+  their size of then;
 - 'now': the explorer's own view (``app/view.py``): opaque glyph meshes on the highlighted
-  layer, one point cloud of washed dots per other layer, lines in screen pixels, the surfaces
+  layer (convex glyphs fanned from a corner; coarse meshes on a dense grid, ``scene.Layout.detail``),
+  one point cloud of washed dots per other layer, lines in screen pixels, the surfaces
   simplified and the attainability surface coloured by its limiting variable.
 
 Each is measured twice: ``render ms``, the median time of one synchronous render of the whole
 scene in the page (three.js ``render`` + a 1-pixel read-back, the camera turned a little
 between renders: the drawing cost itself, least disturbed by other load), and ``fps``, the
 frames drawn per second (the renderer's render calls; the page draws on demand) while a real
-mouse drag orbits the camera for a few seconds.
-Prints a table, the ratio now/before per grid, and the grids at or above the smooth threshold
+mouse drag orbits the camera for a few seconds.  ``cpu ms`` is the CPU time the browser's
+processes (all threads: the page and the software rasterizer) spent per synchronous render:
+on a loaded machine wall times stretch with the other work, CPU time much less, so the
+ratio of CPU ms between ways measured in one run is the figure to trust there.
+Prints a table, the ratios per grid, and the grids at or above the smooth threshold
 (default 15 fps) per way.
 """
 from __future__ import annotations
@@ -97,11 +105,84 @@ RENDER_TIME = """(n) => { const m = window.__viserMutable, r = window.__aeRender
     return {ms: ts[Math.floor(n / 2)], triangles: r.info.render.triangles, calls: r.info.render.calls}; }"""
 
 
-def render_cost(tab, n: int = 9) -> dict:
-    """Median ms of one synchronous render of the page's scene (see the module docstring)."""
+def browser_cpu() -> float:
+    """CPU seconds (user + system, every thread) used so far by the browser processes started
+    under this one (Linux /proc; nan elsewhere)."""
+    tick = os.sysconf("SC_CLK_TCK") if hasattr(os, "sysconf") else 100
+    kids: dict[int, list] = {}
+    try:
+        names = os.listdir("/proc")
+    except OSError:
+        return float("nan")
+    for p in names:
+        if not p.isdigit():
+            continue
+        try:
+            with open(f"/proc/{p}/stat") as f:
+                st = f.read()
+        except OSError:
+            continue
+        comm, rest = st[st.index("(") + 1:st.rindex(")")], st[st.rindex(")") + 2:].split()
+        kids.setdefault(int(rest[1]), []).append((int(p), comm, rest))
+    total, todo = 0.0, [os.getpid()]
+    while todo:
+        for pid, comm, rest in kids.get(todo.pop(), []):
+            todo.append(pid)
+            if "chrom" in comm or "headless" in comm:
+                total += (int(rest[11]) + int(rest[12])) / tick
+    return total
+
+
+def render_cost(tab, n: int = 15) -> dict:
+    """Median ms of one synchronous render of the page's scene, and the browser's CPU ms per
+    render (see the module docstring)."""
     if not tab.page.evaluate(RENDER_SETUP):
-        return {"ms": float("nan"), "triangles": 0, "calls": 0}
-    return tab.page.evaluate(RENDER_TIME, n)
+        return {"ms": float("nan"), "cpu_ms": float("nan"), "triangles": 0, "calls": 0}
+    c0 = browser_cpu()
+    r = tab.page.evaluate(RENDER_TIME, n)
+    return r | {"cpu_ms": (browser_cpu() - c0) / n * 1000}
+
+
+# the glyphs as the explorer drew them before their levels of detail: convex shapes fanned
+# from a centre vertex (n triangles for an n-gon); the ring, cross and asterisk as now
+LAST_POLYGONS = {"disc": (12, 1.0, 0.0), "diamond": (4, 1.0, 0.0), "triangle": (3, 1.0, np.pi / 2),
+                 "square": (4, 0.99, np.pi / 4)}
+LAST_FAINT_DOT = 1.2  # a stack's faint dots, in marker radii, then
+
+
+def last_glyph(glyph: str):
+    from aeset.app.style import marker_mesh
+
+    if glyph not in LAST_POLYGONS:
+        return marker_mesh(glyph, "fine")
+    n, r, phase = LAST_POLYGONS[glyph]
+    ang = phase + 2 * np.pi * np.arange(n) / n
+    v = np.concatenate([[[0.0, 0.0, 0.0]], np.stack([r * np.cos(ang), r * np.sin(ang), np.zeros(n)], 1)])
+    f = np.array([[0, 1 + k, 1 + (k + 1) % n] for k in range(n)])
+    return v.astype(np.float32), f.astype(np.uint32)
+
+
+def draw_last(session, sec, title: str) -> list:
+    """The scene of ``sec`` as the explorer drew it before the glyphs' levels of detail (see the
+    module docstring): the session's own view, its marker meshes and faint dots changed in place."""
+    from aeset.app import scene
+
+    session.show(sec, title)
+    view = session.view
+    lay = view.layout
+    r = lay.marker_radius
+    with session.client.atomic():
+        for k, d in enumerate(view.layers):
+            handles = {h.name: h for h in d["classes"]}
+            for m in scene.class_markers(sec, lay, k):
+                v, f = last_glyph(m.glyph)
+                n = len(m.positions)
+                h = handles[f"/aeset/L{k}/{m.key}"]
+                h.vertices = (m.positions[:, None, :] + r * v[None, :, :]).reshape(-1, 3).astype(np.float32)
+                h.faces = (f[None, :, :] + (np.arange(n, dtype=np.uint32) * len(v))[:, None, None]).reshape(-1, 3)
+            if d.get("faint") is not None:
+                d["faint"].point_size = LAST_FAINT_DOT * r
+    return []
 
 
 def draw_before(session, sec, title: str) -> list:
@@ -156,7 +237,7 @@ def draw_before(session, sec, title: str) -> list:
     return out
 
 
-MODES = ("before", "now")
+MODES = ("before", "last", "now")
 
 
 def main(argv=None) -> int:
@@ -194,6 +275,8 @@ def main(argv=None) -> int:
                 with tab.session.lock:
                     if mode == "before":
                         handles = draw_before(tab.session, sec, f"bench {name} {mode}")
+                    elif mode == "last":
+                        handles = draw_last(tab.session, sec, f"bench {name} {mode}")
                     else:
                         tab.session.show(sec, f"bench {name} {mode}")
                 tab.wait_rendered(120)
@@ -204,17 +287,18 @@ def main(argv=None) -> int:
                         h.remove()
     print(f"\norbit in headless Chromium (software WebGL), viewport {w}x{hgt}, {args.seconds:g} s mouse drag each; "
           f"load average {os.getloadavg()[0]:.1f} on {os.cpu_count()} cores")
-    print(f"{'grid':<16}{'way':<8}{'markers':>8}{'triangles':>10}{'render ms':>10}{'fps':>7}{'frame ms':>9}"
-          f"{'p95 ms':>8}{'camera moved':>13}")
+    print(f"{'grid':<16}{'way':<8}{'markers':>8}{'triangles':>10}{'render ms':>10}{'cpu ms':>8}{'fps':>7}"
+          f"{'frame ms':>9}{'p95 ms':>8}{'camera moved':>13}")
     for name, mode, markers, r in rows:
-        print(f"{name:<16}{mode:<8}{markers:>8d}{r['triangles']:>10d}{r['ms']:>10.1f}{r['fps']:>7.1f}"
-              f"{r['median_ms']:>9.1f}{r['p95_ms']:>8.1f}{r['camera_moved']:>13.2f}")
-    fps = {(name, mode): r["fps"] for name, mode, _, r in rows}
-    ms = {(name, mode): r["ms"] for name, mode, _, r in rows}
+        print(f"{name:<16}{mode:<8}{markers:>8d}{r['triangles']:>10d}{r['ms']:>10.1f}{r['cpu_ms']:>8.1f}"
+              f"{r['fps']:>7.1f}{r['median_ms']:>9.1f}{r['p95_ms']:>8.1f}{r['camera_moved']:>13.2f}")
+    by = {(name, mode): r for name, mode, _, r in rows}
+    fps = {k: r["fps"] for k, r in by.items()}
     for name in dict.fromkeys(n for n, _, _, _ in rows):
-        b, m = fps[name, "before"], fps[name, "now"]
-        print(f"{name}: fps now / before = {m / b if b > 0 else float('nan'):.2f}, "
-              f"render ms before / now = {ms[name, 'before'] / ms[name, 'now']:.2f}")
+        for old in ("before", "last"):
+            b, m = by[name, old], by[name, "now"]
+            print(f"{name}: now vs {old}: fps x {m['fps'] / b['fps'] if b['fps'] > 0 else float('nan'):.2f}, "
+                  f"render ms / {b['ms'] / m['ms']:.2f}, cpu ms / {b['cpu_ms'] / m['cpu_ms']:.2f}")
     for mode in MODES:
         ok = [name for (name, md), f in fps.items() if md == mode and f >= args.fps]
         print(f"{mode}: at >= {args.fps:g} fps: {', '.join(ok) if ok else 'none'}")

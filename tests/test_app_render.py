@@ -41,6 +41,9 @@ def test_other_layers_are_washed_dots_and_the_highlighted_layer_glyphs(stack_tab
         assert not any(h.visible for h in d["classes"])
         h = d["faint"]
         assert h.visible
+        # viser draws a dot 2 point sizes wide: no wider than a glyph (2 radii), so neighbouring
+        # dots never overlap (their pixels are the cost of a frame in software WebGL)
+        assert 0.5 * view.layout.marker_radius <= h.point_size <= view.layout.marker_radius
         # one dot per attainable point of the layer, where the grid puts it, in its class colour
         # washed by the Faint strength
         att = sec["status"][:, :, k] == Status.ATTAINABLE

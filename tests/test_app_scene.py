@@ -41,6 +41,36 @@ def test_one_marker_per_attainable_point_with_the_papers_shape(section):
         assert (m.glyph, m.color) == (CLASS_STYLE[m.key].glyph, CLASS_STYLE[m.key].color)
 
 
+def test_a_dense_grid_draws_the_coarse_glyphs(section):
+    """More than COARSE_POINTS points along an in-plane axis: the markers' meshes are the coarse
+    ones (``style.marker_mesh(glyph, 'coarse')``), each marker's corners within its radius of its
+    grid point; a grid at or below it keeps the fine ones."""
+    from aeset.app.live_scene import merged_geometry
+    from aeset.app.style import marker_mesh
+
+    n = scene.COARSE_POINTS
+    assert scene.Layout((n, n)).detail == "fine" and scene.Layout((n + 1, 3)).detail == "coarse"
+    assert scene.Layout((3, n + 1, 4)).detail == "coarse"
+    assert {m.detail for m in scene.class_markers(section, scene.layout_for(section))} == {"fine"}
+    dense = compute(SectionSpec("f16-sl", "reduced", RED, (AxisSpec("alpha", -10 * DEG, 45 * DEG, n + 1),
+                                                           AxisSpec("beta", -5 * DEG, 5 * DEG, 2)),
+                                fixed=(("omega_v", 0.0),)))
+    lay = scene.layout_for(dense)
+    sets = scene.class_markers(dense, lay)
+    assert sets and {m.detail for m in sets} == {"coarse"}
+    disc_seen = False
+    for m in sets:
+        v, f = merged_geometry(m, lay.marker_radius)
+        cv, cf = marker_mesh(m.glyph, "coarse")
+        assert len(f) == len(m.positions) * len(cf) and len(v) == len(m.positions) * len(cv)
+        d = v.reshape(len(m.positions), len(cv), 3) - m.positions[:, None, :]
+        assert np.max(np.hypot(d[..., 0], d[..., 1])) <= lay.marker_radius * (1 + 1e-5)
+        disc_seen |= m.glyph == "disc"
+        if m.glyph == "disc":  # 4 triangles a stable marker, not the fine 12-gon's 10
+            assert len(f) == 4 * len(m.positions)
+    assert disc_seen
+
+
 def test_unattainable_points_are_the_rest(section):
     lay = scene.layout_for(section)
     n_att = sum(len(m.positions) for m in scene.class_markers(section, lay))
