@@ -7,10 +7,11 @@ nothing is rebuilt.  ``show_point`` and ``show_line`` replace only their own mar
 ``show(None)`` removes everything.  The caller holds the tab's lock, so the worker thread
 and viser's callback threads never replace handles at once.
 
-Drawing cost.  Orbiting in software WebGL (no GPU) costs about in proportion to the triangles
-drawn, and a translucent mesh costs twice an opaque one, so (``bench/app_orbit.py``): markers
-are opaque; a stack's layers other than the highlighted one are one point cloud each (a dot per
-point, its class colour washed towards white by the Faint slider) instead of glyph meshes; lines
+Drawing cost.  Orbiting in software WebGL (no GPU) costs about the triangles drawn plus the
+pixels shaded, and a translucent mesh costs twice an opaque one, so (``bench/app_orbit.py``): markers
+are opaque, with fewer triangles on a dense grid (``scene.Layout.detail``); a stack's layers other
+than the highlighted one are one point cloud each (a dot per point, narrower than a glyph, its
+class colour washed towards white by the Faint slider) instead of glyph meshes; lines
 have a thickness in screen pixels (world-unit lines get a second, antialiasing pass); the
 surfaces are simplified (``surfaces.cluster``); ``refill_faint`` refills a layer's dots.
 
@@ -32,10 +33,7 @@ from .style import (CURVE_STYLE, FRAME_COLOR, LIMIT_COLORS, LINE_COLOR, SCENE_AM
 
 PANEL_PX = 336  # viser's medium control panel (20 em of 16 px) and its margin
 FAINT = 0.25  # how much of its class colour a dot of a stack's other layers keeps (the rest white)
-# a faint dot's point_size, in marker radii: viser draws a dot 2 point sizes wide (1.6 radii), a little
-# narrower than a glyph (2 radii) and clear of its neighbours; in software WebGL a dot costs about its
-# pixels (bench/app_orbit.py)
-FAINT_DOT = 0.8
+FAINT_DOT = 0.8  # a faint dot's point_size in marker radii: viser draws it 2 point sizes (1.6 radii) wide
 SURFACE_OPACITY = 0.35  # the boundary surfaces of a stack: translucent, the markers show through
 
 
