@@ -34,9 +34,38 @@ def fractional_index(axis_values: np.ndarray, values: np.ndarray) -> np.ndarray:
     return np.interp(values, axis_values, np.arange(axis_values.size, dtype=float))
 
 
+# a curve drawn in the scene leaves out vertices within this share of the section's extent of
+# the line through its neighbours: under a pixel at 1280 x 800 (the section spans about 560
+# pixels); each segment is six triangles in the browser
+CURVE_TOLERANCE = 0.0015
+
+
+def simplify(p: np.ndarray, tol: float) -> np.ndarray:
+    """The vertices of the polyline ``p`` (M, 3) kept by Douglas-Peucker: every left-out vertex
+    lies within ``tol`` (in the xy plane) of the simplified line; both ends are kept."""
+    if len(p) < 3:
+        return p
+    keep = np.zeros(len(p), dtype=bool)
+    keep[[0, -1]] = True
+    todo = [(0, len(p) - 1)]
+    while todo:
+        a, b = todo.pop()
+        if b - a < 2:
+            continue
+        q, d = p[a + 1:b, :2] - p[a, :2], p[b, :2] - p[a, :2]
+        n = float(np.hypot(*d))
+        dist = np.abs(q[:, 0] * d[1] - q[:, 1] * d[0]) / n if n > 0 else np.hypot(q[:, 0], q[:, 1])
+        k = int(np.argmax(dist))
+        if dist[k] > tol:
+            keep[a + 1 + k] = True
+            todo += [(a, a + 1 + k), (a + 1 + k, b)]
+    return p[keep]
+
+
 def curve_segments(section: Section, layout) -> list[tuple[str, np.ndarray]]:
     """A 2-D section's boundary curves as scene line segments: (kind, segments (S, 2, 3) float32),
-    one entry per kind present, just over the markers' plane."""
+    one entry per kind present, just over the markers' plane, each curve ``simplify``'d to
+    ``CURVE_TOLERANCE`` of the extent."""
     if len(section.shape) != 2 or not section.curves:
         return []
     dx, dy = layout.spacing
@@ -47,6 +76,7 @@ def curve_segments(section: Section, layout) -> list[tuple[str, np.ndarray]]:
         p = np.stack([i * dx, j * dy, np.full(i.shape, 0.04)], axis=1)
         if c.closed:
             p = np.r_[p, p[:1]]
+        p = simplify(p, CURVE_TOLERANCE * layout.extent)
         if len(p) > 1:
             out.setdefault(c.kind, []).append(np.stack([p[:-1], p[1:]], axis=1))
     return [(k, np.concatenate(v).astype(np.float32)) for k, v in out.items()]
@@ -133,5 +163,5 @@ def surface_groups(section: Section, layout) -> tuple[str, ...]:
     return tuple(g for kind, g, _, _ in surface_meshes(section, layout) if kind == "attainability")
 
 
-__all__ = ["curve_segments", "surface_meshes", "surface_groups", "cluster", "vertex_limits", "fractional_index",
+__all__ = ["curve_segments", "simplify", "CURVE_TOLERANCE", "surface_meshes", "surface_groups", "cluster", "vertex_limits", "fractional_index",
            "SURFACE_CELLS", "UNKNOWN"]

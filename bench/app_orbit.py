@@ -13,12 +13,12 @@ dots, the tick labels and the title):
   colour;
 - 'last': the explorer's view as it was before the glyphs' levels of detail (drawn here by
   ``draw_last``): the view below with every marker mesh given the glyphs of then (a polygon
-  fanned from its centre: a disc 12 triangles, a ring 24, on any grid) and a stack's faint dots
-  their size of then;
+  fanned from its centre: a disc 12 triangles, a ring 24, on any grid), a stack's faint dots
+  their size of then and the curves through every vertex;
 - 'now': the explorer's own view (``app/view.py``): opaque glyph meshes on the highlighted
   layer (convex glyphs fanned from a corner; coarse meshes on a dense grid, ``scene.Layout.detail``),
-  one point cloud of washed dots per other layer, lines in screen pixels, the surfaces
-  simplified and the attainability surface coloured by its limiting variable.
+  one point cloud of washed dots per other layer, lines in screen pixels, the curves and the
+  surfaces simplified and the attainability surface coloured by its limiting variable.
 
 Each is measured twice: ``render ms``, the median time of one synchronous render of the whole
 scene in the page (three.js ``render`` + a 1-pixel read-back, the camera turned a little
@@ -162,10 +162,29 @@ def last_glyph(glyph: str):
     return v.astype(np.float32), f.astype(np.uint32)
 
 
+def raw_curve_segments(sec, lay) -> list:
+    """The section's boundary curves as the older renderers drew them: every vertex (no
+    ``surfaces.simplify``)."""
+    from aeset.app.surfaces import fractional_index
+
+    if len(sec.shape) != 2:
+        return []
+    dx, dy = lay.spacing
+    out: dict[str, list] = {}
+    for c in sec.curves:
+        p = np.stack([fractional_index(sec.axes[0].values, c.points[:, 0]) * dx,
+                      fractional_index(sec.axes[1].values, c.points[:, 1]) * dy, np.full(len(c.points), 0.04)], axis=1)
+        p = np.r_[p, p[:1]] if c.closed else p
+        if len(p) > 1:
+            out.setdefault(c.kind, []).append(np.stack([p[:-1], p[1:]], axis=1))
+    return [(k, np.concatenate(v).astype(np.float32)) for k, v in out.items()]
+
+
 def draw_last(session, sec, title: str) -> list:
     """The scene of ``sec`` as the explorer drew it before the glyphs' levels of detail (see the
     module docstring): the session's own view, its marker meshes and faint dots changed in place."""
     from aeset.app import scene
+    from aeset.app.style import CURVE_STYLE
 
     session.show(sec, title)
     view = session.view
@@ -182,6 +201,14 @@ def draw_last(session, sec, title: str) -> list:
                 h.faces = (f[None, :, :] + (np.arange(n, dtype=np.uint32) * len(v))[:, None, None]).reshape(-1, 3)
             if d.get("faint") is not None:
                 d["faint"].point_size = LAST_FAINT_DOT * r
+        for kind, segs in raw_curve_segments(sec, lay):  # the view's curve handles replaced
+            k = [h.name for h in view.boundaries].index(f"/aeset/curves/{kind}")
+            h = view.boundaries[k]
+            name, visible = h.name, h.visible
+            h.remove()  # first: a node removed by name after its successor would take that one
+            color, width, _ = CURVE_STYLE[kind]
+            view.boundaries[k] = session.client.scene.add_line_segments(
+                name, segs, color, thickness=width, thickness_units="screen", visible=visible)
     return []
 
 
@@ -213,7 +240,7 @@ def draw_before(session, sec, title: str) -> list:
                 out.append(sc.add_point_cloud(f"/before/L{k}/unattainable", pts.astype(np.float32), UNATTAINABLE.color,
                                               point_size=0.5 * r, point_shape="circle", point_shading="flat",
                                               visible=k == 0))
-        for kind, segs in scene.curve_segments(sec, lay):
+        for kind, segs in raw_curve_segments(sec, lay):
             color, width, _ = CURVE_STYLE[kind]
             out.append(sc.add_line_segments(f"/before/curves/{kind}", segs, color, thickness=0.1 * width * r))
         if len(sec.shape) == 3:

@@ -27,7 +27,41 @@ def test_curve_segments_sit_where_the_curve_points_are(ab_section_30x24):
         d = np.min(np.hypot(back0[:, None] - pts[None, :, 0], back1[:, None] - pts[None, :, 1]), axis=1)
         assert d.max() < 1e-6
         n_open = sum(len(c.points) - 1 + c.closed for c in sec.curves if c.kind == kind)
-        assert len(s) == n_open
+        assert 0 < len(s) <= n_open
+
+
+def _dist_to_polyline(pts, line):
+    a, b = line[:-1, None, :2], line[1:, None, :2]
+    ab = b - a
+    t = np.clip(np.sum((pts[None, :, :2] - a) * ab, axis=2) / np.maximum(np.sum(ab * ab, axis=2), 1e-300), 0, 1)
+    near = a + t[..., None] * ab
+    return np.min(np.hypot(*(pts[None, :, :2] - near).transpose(2, 0, 1)), axis=0)
+
+
+def test_drawn_curves_leave_out_only_vertices_within_the_tolerance(ab_section_30x24):
+    """Each curve is drawn through a subset of its vertices (both ends kept); every vertex left out
+    lies within CURVE_TOLERANCE of the extent of the drawn line, and a curve of nearly collinear
+    vertices is drawn in fewer segments."""
+    from aeset.app.surfaces import CURVE_TOLERANCE, simplify
+
+    sec = ab_section_30x24
+    lay = scene.layout_for(sec)
+    tol = CURVE_TOLERANCE * lay.extent
+    dx, dy = lay.spacing
+    for c in sec.curves:
+        i = np.interp(c.points[:, 0], sec.axes[0].values, np.arange(sec.axes[0].values.size))
+        j = np.interp(c.points[:, 1], sec.axes[1].values, np.arange(sec.axes[1].values.size))
+        p = np.stack([i * dx, j * dy, np.zeros(i.shape)], axis=1)
+        q = simplify(p, tol)
+        np.testing.assert_array_equal(q[[0, -1]], p[[0, -1]])
+        assert _dist_to_polyline(p, q).max() <= tol * (1 + 1e-9)
+    # a straight run of 50 vertices with wiggles of a tenth of the tolerance: its two ends
+    x = np.linspace(0.0, 5.0, 50)
+    wiggly = np.stack([x, 1.0 + 0.1 * tol * np.sin(7 * x), np.zeros_like(x)], axis=1)
+    np.testing.assert_array_equal(simplify(wiggly, tol), wiggly[[0, -1]])
+    # a corner of three times the tolerance is kept
+    bent = np.array([[0.0, 0, 0], [1.0, 3 * tol, 0], [2.0, 0, 0]])
+    assert len(simplify(bent, tol)) == 3
 
 
 def test_legend_names_the_boundary_kinds(ab_section_30x24):
