@@ -339,20 +339,15 @@ def assemble(atlas: AtlasSpec, cache: SectionCache, path: str | Path) -> Path:
 
 
 def up_to_date(atlas: AtlasSpec, cache: SectionCache, path: str | Path) -> bool:
-    """True when ``path`` is a complete atlas of this spec whose tasks have today's cache keys
-    (same aircraft data, options and engine version)."""
-    import h5py
-
-    from .atlas import FORMAT
+    """True when ``path`` is a sound, complete atlas of this spec whose tasks have today's cache
+    keys (same aircraft data, options and engine version)."""
+    from .atlas import Atlas
 
     try:
-        with h5py.File(path, "r") as f:
-            if f.attrs.get("format") != FORMAT or int(f.attrs.get("complete", 0)) != 1:
-                return False
-            if AtlasSpec.from_dict(json.loads(f.attrs["atlas"])) != atlas:
-                return False
-            keys = f["task_key"][()]
+        at = Atlas(path)
+        if at.spec != atlas:
+            return False
+        keys = at.task_keys()
     except (OSError, KeyError, ValueError, AesetError):
         return False
-    return all((keys[idx].decode() if isinstance(keys[idx], bytes) else keys[idx]) ==
-               task_path(cache, spec, atlas.line).stem for idx, spec in atlas.tasks())
+    return all(keys[idx] == task_path(cache, spec, atlas.line).stem for idx, spec in atlas.tasks())

@@ -224,14 +224,30 @@ def seal(image) -> None:
     view[:len(header)] = header
 
 
-def verify_file(path) -> bool:
+def seal_on_disk(path) -> None:
+    """``seal`` for a file libhdf5 wrote to the disk (with ``userblock_size=USERBLOCK``), read in
+    pieces: for files too large to build in memory (atlases)."""
+    with open(path, "r+b") as fh:
+        fh.seek(USERBLOCK)
+        if fh.read(8) != b"\x89HDF\r\n\x1a\n":
+            raise ValueError("not an HDF5 file with a user block of USERBLOCK bytes")
+        fh.seek(USERBLOCK)
+        h = hashlib.sha256()
+        for chunk in iter(lambda: fh.read(1 << 22), b""):
+            h.update(chunk)
+        fh.seek(0)
+        fh.write(MAGIC + h.hexdigest().encode() + b"\n")
+
+
+def verify_file(path, max_bytes: int | None = MAX_FILE_BYTES) -> bool:
     """Check a sealed file's digest before HDF5 parses a byte of it; False when it carries none.
+    A file over ``max_bytes`` (None: no limit) is refused by its size.
 
     Reading a damaged file is where libhdf5 fails worst (a flipped bit in a global-heap object's
     size made it loop for ever), so a damaged sealed file never reaches it."""
     size = path.stat().st_size
-    _require(size <= MAX_FILE_BYTES, f"file is {size / 2**30:.1f} GB, more than the limit of "
-                                     f"{MAX_FILE_BYTES / 2**30:.0f} GB")
+    _require(max_bytes is None or size <= max_bytes, f"file is {size / 2**30:.1f} GB, more than the limit of "
+                                                     f"{(max_bytes or 0) / 2**30:.0f} GB")
     with open(path, "rb") as fh:
         head = fh.read(USERBLOCK)
         if not head.startswith(MAGIC):

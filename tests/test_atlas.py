@@ -90,7 +90,7 @@ def test_atlas_file_opens_with_xarray(serial_atlas):
         ev = one["eigenvalues"].sel(part="real").values + 1j * one["eigenvalues"].sel(part="imag").values
         assert np.array_equal(ev, sec["eigenvalues"], equal_nan=True)
         assert json.loads(str(one["section_attrs"].values))["condition"]["mach"] == 0.5
-        assert ds.attrs["format"] == "aeset-atlas/1"
+        assert ds.attrs["format"] == "aeset-atlas/2"
 
 
 def test_rerun_is_served_from_the_cache(serial_atlas, tmp_path):
@@ -210,6 +210,7 @@ def test_atlas_written_before_the_mode_analysis_still_opens(serial_atlas, tmp_pa
     import h5py
 
     from aeset.engine.layout import POINT_ANALYSIS
+    from aeset.engine.section_checks import seal
 
     _, _, path = serial_atlas
     old = tmp_path / "old.h5"
@@ -217,6 +218,9 @@ def test_atlas_written_before_the_mode_analysis_still_opens(serial_atlas, tmp_pa
     with h5py.File(old, "a") as f:
         for k in POINT_ANALYSIS:
             del f[k]
+    image = bytearray(old.read_bytes())
+    seal(image)  # edited after it was written: sealed again, as aeset would have written it
+    old.write_bytes(image)
     new, back = Atlas(path).section((1, 2)), Atlas(old).section((1, 2))
     # the mode names are derived from the stored eigenvectors by the same rule; the levels need the
     # dynamics, so they are marked not assessed

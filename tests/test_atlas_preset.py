@@ -8,6 +8,7 @@ from aeset.engine.aircraft import DATA_DIR
 from aeset.engine.atlas import Atlas, validate_atlas
 from aeset.engine.compute import compute
 from aeset.engine.presets import ATLAS_PRESETS
+from aeset.engine.section_checks import verify_file
 
 from conftest import assert_section_sound
 
@@ -17,7 +18,9 @@ PATH = DATA_DIR / "atlases" / "f16-envelope.h5"
 def test_bundled_atlas_is_of_its_preset_and_sound():
     preset = ATLAS_PRESETS["f16-envelope"]
     validate_atlas(preset.atlas)
+    assert verify_file(PATH, max_bytes=None) is True  # sealed: its SHA-256 in the user block holds
     at = Atlas(PATH)
+    assert at.attrs["format"] == "aeset-atlas/2"
     assert at.spec == preset.atlas  # the file is of this preset, not an older one
     assert at.sweep_names == ("mach", "altitude") and at.shape == (5, 3)
     assert at.sweep_values["mach"][0] == 0.2 and at.sweep_values["mach"][-1] == 0.6
