@@ -26,7 +26,7 @@ from aeset.engine.lines import compute_line
 from aeset.engine.section import Section
 
 from . import figures, scene
-from .chain import Chain, condition_text
+from .chain import Chain, Later, condition_text
 from .choose import Choosing
 from .depth_actions import PointDepth
 from .export_actions import Exporting
@@ -211,7 +211,7 @@ class Session(Choosing, PointDepth, Exporting, LiveSteps):
             self._clear_line_panel()
             self._update_info()
             self.chain.put_figure("stability map", self.chain.identity("section"),
-                                  figures.stability_map_figure(section, opts.layer))
+                                  Later(functools.partial(figures.stability_map_figure, section, opts.layer)))
             self._live_attach(section)
             return self.say(f"{source}: {figures.section_title(section)}")
 
@@ -295,7 +295,7 @@ class Session(Choosing, PointDepth, Exporting, LiveSteps):
                 self._clear_line_panel()
             self._update_info()
             self.chain.put_figure("stability map", self.chain.identity("section"),
-                                  figures.stability_map_figure(sec, k))
+                                  Later(functools.partial(figures.stability_map_figure, sec, k)))
         return self.say(f"layer {k} highlighted")
 
     # -- the line level ------------------------------------------------------------------

@@ -82,3 +82,31 @@ def test_a_point_follows_the_steps_and_lines_and_exports_work(tab):
     assert msg.startswith("sent ") and s.last_download[1] > 10_000
     assert s.open_atlas("(none)") == "atlas closed" and s.panel.atlas_sliders == []
     assert "unknown atlas" in s.open_atlas("no-such-atlas")
+
+
+def test_stability_map_is_made_on_export_for_the_atlas_point_shown(tab):
+    """A slider step no longer builds the stability map (only exports use it); the export builds
+    it then, for the section shown at that moment, under that section's identity."""
+    from aeset.app import figures
+
+    _, s = tab
+    s.open_atlas(NAME)
+    assert s.wait(60)
+    at = Atlas(ATLASES_DIR / f"{NAME}.h5")
+    for (dim, k), idx in (((0, 3), (3, 0)), ((1, 2), (3, 2))):
+        s.step_atlas(dim, k)
+        from aeset.app.chain import Later
+
+        ident, fig = s.chain._figures["stability map"]
+        assert isinstance(fig, Later)  # the step did not build it
+        assert s.export_figure("stability map", "html").startswith("sent ")
+        name, data = s.last_download[0], s.last_download_data.decode()
+        got_ident, got = s.chain.figure("stability map")
+        assert got_ident == ident == s.chain.identity("section") and name.endswith(f"_{ident.stem()}.html")
+        mach, alt = at.sweep_values["mach"][idx[0]], at.sweep_values["altitude"][idx[1]]
+        assert ident.condition == f"H {alt:g} m, M {mach:g}"
+        want = figures.stability_map_figure(at.section(idx), 0)
+        other = figures.stability_map_figure(at.section((0, 0)), 0)
+        assert [(t.name, list(t.x), list(t.y)) for t in got.data] == [(t.name, list(t.x), list(t.y)) for t in want.data]
+        assert [(t.name, list(t.x)) for t in got.data] != [(t.name, list(t.x)) for t in other.data]
+        assert f"mach {mach:.4g}" in got.layout.title.text and "plotly" in data  # the HTML carries that figure
