@@ -1,9 +1,10 @@
 """Benchmark: 20 x 20 level trims of jsbsim:f16 three ways, and a 40 x 40 reduced section.
 
 Grid: 20 altitudes 1..10 km x 20 Mach numbers 0.35..0.8, wings level, gamma = 0, beta = 0.
-1. aeset's batched engine: one batched Newton solve per altitude (20 points each: aeset
-   solves one flight condition per batch), A, B and eigenvalues included, with JSBSim's
-   effective gravity at that altitude;
+1. aeset's batched engine: all 400 points in one Newton batch, each in its own flight condition
+   (``TrimProblem.over``: altitude, air and JSBSim's effective gravity there), A, B and
+   eigenvalues included; also timed, for the step's ratio, one batch per altitude (20 points
+   each, as before the all-conditions batch existed);
 2. JSBSim's own do_trim(0), point by point (engine/jsbsim/oracle.py level_trim);
 3. a per-point scipy.optimize.root loop (unknowns alpha, elevator, throttle; theta = alpha)
    with the JSBSim oracle as the model (its FCS off, given aeset's steady FCS outputs, as in
@@ -39,23 +40,33 @@ def grid(n):
     return np.linspace(1000.0, 10000.0, n), np.linspace(0.35, 0.8, n)
 
 
-def aeset_trims(ac, alts, machs, g_eff):
-    out = np.full((alts.size, machs.size, 3), np.nan)   # alpha, elevator, throttle
-    eig = 0
-    t = time.perf_counter()
+def conditions(alts, g_eff):
+    out = []
     for i, h in enumerate(alts):
         fc = FlightCondition.from_mach(h, 0.5, "jsbsim")
-        fc = dataclasses.replace(fc, air=dataclasses.replace(fc.air, g=g_eff[i]))
-        prob = TrimProblem(ac, fc, FULL, ("V", "gamma", "turn_rate", "beta"))
-        V = machs * fc.air.a
-        y = np.stack([V, 0 * V, 0 * V, 0 * V], axis=1)
-        b = prob.solve(y, prob.default_guess(y), OPTIONS)
-        ok = b.status == 0
-        out[i, ok, 0] = b.x[ok, 3]
-        out[i, ok, 1] = b.u[ok, 0]
-        out[i, ok, 2] = b.u[ok, 3]
-        eig += int(np.isfinite(b.eigenvalues[ok]).all(axis=1).sum())
-    return out, time.perf_counter() - t, eig
+        out.append(dataclasses.replace(fc, air=dataclasses.replace(fc.air, g=g_eff[i])))
+    return out
+
+
+def aeset_trims(ac, alts, machs, g_eff, per_altitude=False):
+    """alpha, elevator, throttle (alts, machs, 3), the time, the number of points with eigenvalues."""
+    names = ("V", "gamma", "turn_rate", "beta")
+    t = time.perf_counter()
+    fcs = conditions(alts, g_eff)
+    ys = [np.stack([machs * fc.air.a] + [0 * machs] * 3, axis=1) for fc in fcs]
+    if per_altitude:
+        batches = [TrimProblem(ac, fc, FULL, names).solve(y, None, OPTIONS) for fc, y in zip(fcs, ys)]
+    else:
+        prob = TrimProblem.over(ac, [fc for fc in fcs for _ in machs], FULL, names)
+        batches = [prob.solve(np.concatenate(ys), None, OPTIONS)]
+    dt = time.perf_counter() - t
+    x = np.concatenate([b.x for b in batches])
+    u = np.concatenate([b.u for b in batches])
+    ok = np.concatenate([b.status for b in batches]) == 0
+    ev = np.concatenate([b.eigenvalues for b in batches])
+    out = np.full((x.shape[0], 3), np.nan)
+    out[ok] = np.stack([x[ok, 3], u[ok, 0], u[ok, 3]], axis=1)
+    return out.reshape(alts.size, machs.size, 3), dt, int(np.isfinite(ev[ok]).all(axis=1).sum())
 
 
 def jsbsim_trims(ac, alts, machs):
@@ -128,18 +139,24 @@ def main(argv):
     j, t_j, g = jsbsim_trims(ac, alts, machs)
     g = np.where(g > 0, g, 9.80665)
     aeset_trims(ac, alts[:1], machs[:2], g[:1])   # warm-up
+    a1, t_a1, _ = aeset_trims(ac, alts, machs, g, per_altitude=True)
     a, t_a, n_eig = aeset_trims(ac, alts, machs, g)
+    same = float(np.nanmax(np.abs(a - a1)))
     r, t_r = oracle_root_trims(ac, alts, machs, g)
     throttle_note = "throttle: JSBSim's command vs aeset's"
     ag_j, ag_r = agreement(a, j), agreement(a, r)
     t_sj, t_sb = section_time("jsbsim:f16", "jsbsim"), section_time("f16", "isa")
     out = {"points": n * n, "aeset_batched_s": round(t_a, 3), "aeset_eigenvalues": n_eig,
+           "aeset_per_altitude_s": round(t_a1, 3), "ratio_jsbsim_over_aeset_per_altitude": round(t_j / t_a1, 1),
+           "per_altitude_vs_batched_max_diff": same,
            "jsbsim_do_trim_s": round(t_j, 3), "scipy_root_oracle_s": round(t_r, 3),
            "ratio_jsbsim_over_aeset": round(t_j / t_a, 1), "ratio_root_over_aeset": round(t_r / t_a, 1),
            "agree_with_jsbsim": ag_j, "agree_with_root": ag_r,
            "section_40x40_jsbsim_f16_s": round(t_sj, 3), "section_40x40_f16_s": round(t_sb, 3)}
     print(f"{n} x {n} level trims of jsbsim:f16")
-    print(f"  aeset batched (eigenvalues of {n_eig} points): {t_a:.3f} s")
+    print(f"  aeset, one batch per altitude: {t_a1:.3f} s   (JSBSim {t_j / t_a1:.1f}x)")
+    print(f"  aeset, all conditions in one batch (eigenvalues of {n_eig} points): {t_a:.3f} s   "
+          f"({t_a1 / t_a:.2f}x the per-altitude batches; largest difference {same:.1e})")
     print(f"  JSBSim do_trim(0) per point:  {t_j:.3f} s   ({t_j / t_a:.1f}x aeset)")
     print(f"  scipy root + JSBSim oracle:   {t_r:.3f} s   ({t_r / t_a:.1f}x aeset)")
     for label, ag in (("JSBSim's trim", ag_j), ("the root loop", ag_r)):

@@ -110,3 +110,33 @@ def _air(altitude: float, atmosphere: str) -> Air:
         e = air_english(altitude / FT)
         return Air(rho=e["rho"] * SLUG / FT**3, a=e["a"] * FT, g=_G0, temperature=e["T"] / 1.8)
     return isa(altitude) if atmosphere == "isa" else stevens_lewis(altitude)
+
+
+def stack_conditions(conditions) -> FlightCondition:
+    """Several flight conditions as one whose fields are arrays (P,): point i's altitude, Mach,
+    V and air are element i (``TrimProblem.over``).  They share one atmosphere."""
+    import numpy as np
+
+    conditions = list(conditions)
+    if not conditions:
+        raise AesetError("no flight conditions to stack")
+    names = {c.atmosphere for c in conditions}
+    if len(names) != 1:
+        raise AesetError(f"flight conditions in different atmospheres: {', '.join(sorted(names))}")
+    col = lambda get: np.array([get(c) for c in conditions], dtype=float)  # noqa: E731
+    air = Air(rho=col(lambda c: c.air.rho), a=col(lambda c: c.air.a), g=col(lambda c: c.air.g),
+              temperature=col(lambda c: c.air.temperature))
+    return FlightCondition(altitude=col(lambda c: c.altitude), mach=col(lambda c: c.mach), V=col(lambda c: c.V),
+                           atmosphere=names.pop(), air=air)
+
+
+def take_conditions(condition: FlightCondition, rows) -> FlightCondition:
+    """Rows of a stacked condition (an index array gives arrays, an integer a plain condition)."""
+    import numpy as np
+
+    scalar = np.ndim(rows) == 0
+    pick = (lambda v: float(v[rows])) if scalar else (lambda v: v[rows])  # noqa: E731
+    a = condition.air
+    return FlightCondition(altitude=pick(condition.altitude), mach=pick(condition.mach), V=pick(condition.V),
+                           atmosphere=condition.atmosphere,
+                           air=Air(rho=pick(a.rho), a=pick(a.a), g=pick(a.g), temperature=pick(a.temperature)))

@@ -57,7 +57,8 @@ UNITS = {
 
 
 class Dynamics:
-    """f(x, u) and the maneuver outputs of one aircraft at one flight condition.
+    """f(x, u) and the maneuver outputs of one aircraft at one flight condition (or one per row:
+    a stacked condition's arrays, ``trim.TrimProblem.over``).
 
     ``x: (N, n)`` in ``system.states`` order, ``u: (N, m)`` in ``system.controls`` order.
     """
@@ -82,7 +83,7 @@ class Dynamics:
             de, da, dr, thr = u.T
         else:
             p, q, r, alpha, beta = x.T
-            V = np.full_like(p, self.condition.V)
+            V = np.broadcast_to(self.condition.V, p.shape) * 1.0
             theta = phi = None
             de, da, dr = u.T
             thr = None

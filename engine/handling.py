@@ -142,8 +142,9 @@ def n_alpha(problem, x: np.ndarray, u: np.ndarray) -> np.ndarray:
     xp, xm = x.copy(), x.copy()
     xp[:, ia] += h
     xm[:, ia] -= h
-    out = problem.dyn.outputs(np.concatenate([xp, xm]), np.concatenate([u, u]))["n_z"]
     N = x.shape[0]
+    dyn = problem.at(np.tile(np.arange(N), 2)).dyn if hasattr(problem, "at") else problem.dyn
+    out = dyn.outputs(np.concatenate([xp, xm]), np.concatenate([u, u]))["n_z"]
     return (out[:N] - out[N:]) / (2 * h)
 
 

@@ -27,7 +27,6 @@ def linearize(problem: "TrimProblem", x: np.ndarray, u: np.ndarray, *, rel_step:
     f has a kink, A is the mean of the two one-sided Jacobians, and A_plus, A_minus show how
     far apart they are (see ``nonsmooth``).
     """
-    dyn = problem.dyn
     n, m = problem.system.n, problem.system.m
     k = n + m
     z = np.concatenate([x, u], axis=1)
@@ -41,6 +40,7 @@ def linearize(problem: "TrimProblem", x: np.ndarray, u: np.ndarray, *, rel_step:
     zm[:, idx, idx] -= h
     rows = [zp, zm] + ([z[:, None, :]] if sides else [])
     both = np.concatenate(rows, axis=1).reshape(-1, k)
+    dyn = problem.at(np.repeat(np.arange(N), both.shape[0] // N)).dyn   # each row in its point's condition
     F = dyn.f(both[:, :n], both[:, n:]).reshape(N, -1, n)
     Fp, Fm = F[:, :k], F[:, k:2 * k]
     D = ((Fp - Fm) / (2.0 * h[:, :, None])).transpose(0, 2, 1)  # (N, n, k)
@@ -99,7 +99,7 @@ def fill_linearization(out: dict, idx: np.ndarray, problem: "TrimProblem", x: np
     if k.size:
         # a kink keeps its jump as the step shrinks; the curvature of a smooth table (within the
         # step of a one-sided difference) gives a jump that shrinks with it: not a kink
-        _, _, Ap8, Am8 = linearize(problem, x[k], u[k], rel_step=_EPS ** (1.0 / 3.0) / 8.0, sides=True)
+        _, _, Ap8, Am8 = linearize(problem.at(k), x[k], u[k], rel_step=_EPS ** (1.0 / 3.0) / 8.0, sides=True)
         flag[k[_jump(A[k], Ap8, Am8) < 0.5 * _jump(A[k], Ap[k], Am[k])]] = SMOOTH
     out["nonsmooth"][idx] = flag
 

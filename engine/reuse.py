@@ -63,19 +63,22 @@ class Jacobians:
     def evaluate(self, problem, active: np.ndarray, z: np.ndarray, y: np.ndarray, fd_step: float):
         """Residual F (A, k) and Jacobian J (A, k, k) at the points ``active``: forward differences
         where a fresh one is taken, the identity elsewhere (their kept inverse is used); one residual
-        evaluation."""
+        evaluation.  ``problem``: the problem of those points (``TrimProblem.at(active)``: over
+        several flight conditions its rows follow z's)."""
         if not self.keep:
             return problem.residual_jacobian(z, y, fd_step)
         fresh = self.fresh[active]
         self.kept[active] = ~fresh
         A, k = z.shape
         f = np.flatnonzero(fresh)
-        h = fd_step * np.maximum(np.abs(z[f]), problem.range)
+        rng = problem.range if np.ndim(problem.range) == 1 else problem.range[f]
+        h = fd_step * np.maximum(np.abs(z[f]), rng)
         zz = np.repeat(z[f][:, None, :], k + 1, axis=1)
         zz[:, np.arange(k) + 1, np.arange(k)] += h
         rows = np.concatenate([z[~fresh], zz.reshape(-1, k)])
         ys = np.concatenate([y[~fresh], np.repeat(y[f], k + 1, axis=0)])
-        R = problem.residual(rows, ys)
+        order = np.concatenate([np.flatnonzero(~fresh), np.repeat(f, k + 1)])  # whose condition each row flies in
+        R = problem.at(order).residual(rows, ys)
         F = np.empty((A, k))
         F[~fresh] = R[:A - f.size]
         Rf = R[A - f.size:].reshape(f.size, k + 1, k)

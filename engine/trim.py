@@ -23,11 +23,12 @@ from dataclasses import dataclass, replace
 import numpy as np
 
 from .aircraft import Aircraft
-from .atmosphere import FlightCondition
+from .atmosphere import FlightCondition, stack_conditions, take_conditions
 from .constraints import constraint_residual, validate_constraints, validate_names
 from .equations import REDUCED, Dynamics, System
 from .errors import SpecError
 from .stability import class_name
+from .newton import newton
 from .status import (ATTAINABLE, CONTROL_SATURATED, NOT_CONVERGED, SINGULAR_JACOBIAN, STATE_OUTSIDE,  # noqa: F401
                      HARD_STOPS, STATUS_NAMES, Status, describe)  # STATUS_NAMES, CONTROL_SATURATED: re-exported
 from .reuse import Jacobians
@@ -105,7 +106,8 @@ class TrimBatch:
         k, side = int(self.limit[i]), int(self.limit_side[i])
         extra = {}
         if self.problem is not None and k >= 0:
-            extra = dict(bound=float((self.problem.upper if side > 0 else self.problem.lower)[k]),
+            bounds = self.problem.upper if side > 0 else self.problem.lower
+            extra = dict(bound=float((bounds if bounds.ndim == 1 else bounds[i])[k]),
                          converged=bool(self.converged[i]),
                          hard=_finite((self.problem.hard_upper if side > 0 else self.problem.hard_lower)[k]))
         return describe(names, int(self.status[i]), k, side, float(self.limit_value[i]), int(self.stability[i]),
@@ -174,7 +176,8 @@ class TrimResult:
         from .linear import linear_model
 
         require_attainable(self)
-        return linear_model(self.batch.problem, self.x, self.u, self.A, self.B, outputs=outputs)
+        return linear_model(self.batch.problem.point_problem(self.index), self.x, self.u, self.A, self.B,
+                            outputs=outputs)
 
 
 class TrimProblem:
@@ -197,9 +200,12 @@ class TrimProblem:
         self.aircraft = aircraft
         self.condition = condition
         self.dyn = Dynamics(aircraft, condition, system)
+        # over several flight conditions (``over``): the number of points, one condition each
+        self.points = None if np.ndim(condition.altitude) == 0 else int(np.size(condition.altitude))
         n, m = system.n, system.m
-        lo = np.empty(n + m)
-        hi = np.empty(n + m)
+        shape = () if self.points is None else (self.points,)
+        lo = np.empty(shape + (n + m,))   # per point when V's interval follows the point's speed of sound
+        hi = np.empty(shape + (n + m,))
         hard_lo = np.full(n + m, -np.inf)
         hard_hi = np.full(n + m, np.inf)
         bounds = {
@@ -214,14 +220,40 @@ class TrimProblem:
         }
         hard = HARD_STOPS  # where the equations themselves break down: never step past
         for i, s in enumerate(system.states):
-            lo[i], hi[i] = bounds[s]
+            lo[..., i], hi[..., i] = bounds[s]
             if s in hard:
                 hard_lo[i], hard_hi[i] = hard[s]
-        lo[n:] = aircraft.control_min[:m]
-        hi[n:] = aircraft.control_max[:m]
+        lo[..., n:] = aircraft.control_min[:m]
+        hi[..., n:] = aircraft.control_max[:m]
         self.lower, self.upper = lo, hi
         self.range = hi - lo
         self.hard_lower, self.hard_upper = hard_lo, hard_hi
+
+    @classmethod
+    def over(cls, aircraft: Aircraft, conditions, system: System | str, constraint_names) -> "TrimProblem":
+        """One problem over several flight conditions: point i of ``solve`` flies in conditions[i]
+        (its own altitude, air and gravity).  The points are solved in one batch, which is what
+        makes a grid of many conditions fast (each Newton step is one vectorised evaluation)."""
+        return cls(aircraft, stack_conditions(conditions), system, constraint_names)
+
+    def at(self, rows: np.ndarray) -> "TrimProblem":
+        """The problem of points ``rows`` (indices into this problem's points, repeats allowed):
+        itself when it has one flight condition, else a problem over those points' conditions."""
+        if self.points is None:
+            return self
+        sub = object.__new__(TrimProblem)
+        sub.__dict__.update(self.__dict__)
+        sub.condition = take_conditions(self.condition, rows)
+        sub.dyn = Dynamics(self.aircraft, sub.condition, self.system)
+        sub.points = int(np.size(rows))
+        sub.lower, sub.upper, sub.range = self.lower[rows], self.upper[rows], self.range[rows]
+        return sub
+
+    def point_problem(self, i: int) -> "TrimProblem":
+        """The one-condition problem of point i."""
+        if self.points is None:
+            return self
+        return TrimProblem(self.aircraft, take_conditions(self.condition, i), self.system, self.constraint_names)
 
     # -- the augmented system ------------------------------------------------------
     def residual(self, z: np.ndarray, y: np.ndarray) -> np.ndarray:
@@ -238,7 +270,8 @@ class TrimProblem:
         zz = np.repeat(z[:, None, :], k + 1, axis=1)
         idx = np.arange(k)
         zz[:, idx + 1, idx] += h
-        R = self.residual(zz.reshape(N * (k + 1), k), np.repeat(y, k + 1, axis=0)).reshape(N, k + 1, k)
+        R = self.at(np.repeat(np.arange(N), k + 1)).residual(zz.reshape(N * (k + 1), k),
+                                                             np.repeat(y, k + 1, axis=0)).reshape(N, k + 1, k)
         F = R[:, 0, :]
         J = ((R[:, 1:, :] - F[:, None, :]) / h[:, :, None]).transpose(0, 2, 1)
         return F, J
@@ -259,7 +292,7 @@ class TrimProblem:
             z[:, 1] = w * np.sin(beta)
             z[:, 2] = w * np.sin(alpha) * np.cos(beta)
             return z
-        V = c.get("V", np.full(N, self.condition.V))
+        V = c.get("V", np.broadcast_to(self.condition.V, (N,)))
         gamma = c.get("gamma", np.zeros(N))
         if "turn_rate" in c:
             omega = c["turn_rate"]
@@ -285,124 +318,34 @@ class TrimProblem:
         ``jacobian_inverse`` (N, k, k): inverse Jacobians to step with while they contract (seeds
         from a nearby solution, with the inverses found there; NaN rows: none), see
         ``engine/reuse.py``; with it or ``record_jacobian`` the batch carries the last inverses
-        in ``jacobian_inverse``."""
+        in ``jacobian_inverse``.  Over several flight conditions (``over``)
+        row i of y flies in condition i."""
         y = np.atleast_2d(np.asarray(y, dtype=float))
         N, kc = y.shape
         n, m = self.system.n, self.system.m
         k = n + m
         if kc != m:
             raise SpecError(f"expected {m} constraint values per point, got {kc}")
+        if self.points is not None and N != self.points:
+            raise SpecError(f"{N} points for a problem over {self.points} flight conditions")
         z = self.default_guess(y) if z0 is None else np.array(np.atleast_2d(z0), dtype=float)
         if z.shape != (N, k):
             raise SpecError(f"guess has shape {z.shape}, expected {(N, k)}")
-        status = np.full(N, NOT_CONVERGED, dtype=np.int8)
-        limit = np.full(N, -1, dtype=np.int8)
-        side = np.zeros(N, dtype=np.int8)
-        limit_value = np.full(N, np.nan)
-        iterations = np.zeros(N, dtype=np.int16)
-        residual_norm = np.full(N, np.nan)
-        active = np.arange(N)
-        rng = self.range
-        soft_lo = self.lower - options.excursion * rng
-        soft_hi = self.upper + options.excursion * rng
-        stop_lo = np.maximum(soft_lo, self.hard_lower)
-        stop_hi = np.minimum(soft_hi, self.hard_upper)
-        converged_idx = []
         jac = Jacobians(N, k, jacobian_inverse, record_jacobian)
-        for _ in range(options.max_iterations):
-            if active.size == 0:
-                break
-            za, ya = z[active], y[active]
-            with np.errstate(all="ignore"):  # a wild iterate is caught below, not warned about
-                F, J = jac.evaluate(self, active, za, ya, options.fd_step)
-            lost = ~np.all(np.isfinite(F), axis=1)  # the equations themselves broke down
-            J[lost] = np.eye(k)
-            F[lost] = 0.0
-            dz, singular = jac.step(active, J, -F) if jac.record else _solve(J, -F)
-            bad = singular | ~np.all(np.isfinite(dz), axis=1) | lost
-            rel = np.max(np.abs(dz) / rng, axis=1)
-            factor = np.minimum(1.0, options.max_step / np.where(bad, 1.0, np.maximum(rel, 1e-300)))
-            zn = za + np.where(bad[:, None], 0.0, factor[:, None] * dz)
-            over = np.maximum((zn - stop_hi) / rng, (stop_lo - zn) / rng)
-            out = (np.max(over, axis=1) > 0) & ~bad
-            retry, back = jac.judge(active, za, rel, (bad & ~lost) | out | (factor < 1.0))
-            if np.any(retry):  # a kept inverse's step not taken (engine/reuse.py)
-                zn[retry], bad, out = back, bad & ~retry, out & ~retry
-            za = zn
-            z[active] = za
-            iterations[active] += 1
-            # stopped: singular Jacobian, non-finite equations, or an iterate past the excursion band
-            status[active[bad]] = SINGULAR_JACOBIAN
-            status[active[lost]] = NOT_CONVERGED
-            if np.any(out):
-                _mark_limit(self.system, active[out], za[out], over[out], za[out] > self.lower + 0.5 * rng,
-                            status, limit, side, limit_value)
-            done = (factor >= 1.0) & (rel < options.step_tol) & ~bad & ~out & ~retry
-            converged_idx.append(active[done])
-            active = active[~(bad | out | done)]
-        conv = np.concatenate(converged_idx) if converged_idx else np.zeros(0, dtype=int)
-        if conv.size:
-            F = self.residual(z[conv], y[conv])
-            rn = np.max(np.abs(F), axis=1)
-            residual_norm[conv] = rn
-            ok = np.isfinite(rn) & (rn <= options.residual_tol)
-            zc = z[conv]
-            excess = np.maximum((zc - self.upper) / rng, (self.lower - zc) / rng)
-            inside = np.all(excess < 0, axis=1)
-            status[conv[ok & inside]] = ATTAINABLE
-            sat = ok & ~inside
-            if np.any(sat):
-                _mark_limit(self.system, conv[sat], zc[sat], excess[sat], zc[sat] > self.lower + 0.5 * rng,
-                            status, limit, side, limit_value)
-        stopped = np.setdiff1d(np.arange(N), conv)
-        if stopped.size:
-            with np.errstate(all="ignore"):
-                F = self.residual(z[stopped], y[stopped])
-            residual_norm[stopped] = np.max(np.abs(F), axis=1)
+        r = newton(self, y, z, options, jac)
         x, u = z[:, :n].copy(), z[:, n:].copy()
         lin = empty_linearization(N, n, m)
-        att = np.flatnonzero(status == ATTAINABLE)
+        att = np.flatnonzero(r["status"] == ATTAINABLE)
         if linearize_result and att.size:
-            fill_linearization(lin, att, self, x[att], u[att])
-        converged = np.zeros(N, dtype=bool)
-        converged[conv] = np.isfinite(residual_norm[conv]) & (residual_norm[conv] <= options.residual_tol)
-        return TrimBatch(self.system, self.constraint_names, y, x, u, status, limit, side, limit_value,
-                         iterations, residual_norm, lin["A"], lin["B"], lin["eigenvalues"], lin["eigenvectors"],
-                         lin["stability"], converged, lin["nonsmooth"], problem=self,
-                         jacobian_inverse=jac.H)
+            fill_linearization(lin, att, self.at(att), x[att], u[att])
+        return TrimBatch(self.system, self.constraint_names, y, x, u, r["status"], r["limit"], r["limit_side"],
+                         r["limit_value"], r["iterations"], r["residual_norm"], lin["A"], lin["B"],
+                         lin["eigenvalues"], lin["eigenvectors"], lin["stability"], r["converged"], lin["nonsmooth"],
+                         problem=self, jacobian_inverse=jac.H)
 
 
 def _finite(v) -> float | None:
     return float(v) if np.isfinite(v) else None
-
-
-def _mark_limit(system, idx, z, excess, above, status, limit, side, limit_value):
-    """Record the variable furthest outside its interval for each point of idx.  ``above``:
-    each variable is on the max side of its interval (above its middle; a value exactly on its
-    max is there too, which ``z > upper`` missed)."""
-    j = np.argmax(excess, axis=1)
-    rows = np.arange(idx.size)
-    n = system.n
-    status[idx] = np.where(j >= n, CONTROL_SATURATED, STATE_OUTSIDE)
-    limit[idx] = j
-    side[idx] = np.where(above[rows, j], 1, -1)
-    limit_value[idx] = z[rows, j]
-
-
-def _solve(J: np.ndarray, b: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Solve J dz = b for a stack; singular systems give NaN rows and a True flag."""
-    singular = np.zeros(J.shape[0], dtype=bool)
-    try:
-        dz = np.linalg.solve(J, b[..., None])[..., 0]
-    except np.linalg.LinAlgError:
-        dz = np.empty_like(b)
-        for i in range(J.shape[0]):
-            try:
-                dz[i] = np.linalg.solve(J[i], b[i])
-            except np.linalg.LinAlgError:
-                dz[i] = np.nan
-                singular[i] = True
-    return dz, singular
 
 
 def trim(aircraft: Aircraft, condition: FlightCondition, system: System | str, constraints: dict[str, float],

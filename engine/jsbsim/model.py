@@ -356,14 +356,14 @@ for _k in STATE_INPUTS:
 
 def state_inputs(model: JSBSimModel, alpha, beta, p, q, r, V_mps, altitude_m, weight_lb=None,
                  rho=None, a=None, T=None) -> dict:
-    """The state's JSBSim properties (English units) for arrays of points at one altitude.
-
-    Air from JSBSim's standard atmosphere, or the given rho (kg/m^3), a (m/s), T (K)."""
+    """The state's JSBSim properties (English units) for arrays of points at one altitude, air
+    from JSBSim's standard atmosphere; or given rho (kg/m^3), a (m/s), T (K), per point too."""
     h = altitude_m / FT
-    air = jatm.air_english(h)
-    if rho is not None:
+    if rho is not None:   # arrays (N,) too: the points' own conditions (trim.TrimProblem.over)
         air = {"rho": rho / SLUG_FT3, "a": a / FT, "T": T * 1.8}
         air["P"] = air["rho"] * jatm.R_ENG * air["T"]
+    else:
+        air = jatm.air_english(h)
     V = np.asarray(V_mps, dtype=float) / FT
     alpha = np.asarray(alpha, dtype=float)
     beta = np.asarray(beta, dtype=float)
@@ -395,6 +395,6 @@ def state_inputs(model: JSBSimModel, alpha, beta, p, q, r, V_mps, altitude_m, we
     vc = lambda: jatm.calibrated_airspeed_fps(mach, air["P"])  # noqa: E731
     out["velocities/vc-fps"] = vc
     out["velocities/vc-kts"] = lambda: vc() * kt
-    out["velocities/ve-fps"] = lambda: V * math.sqrt(rho / jatm.RHO_SL)
-    out["velocities/ve-kts"] = lambda: V * math.sqrt(rho / jatm.RHO_SL) * kt
+    out["velocities/ve-fps"] = lambda: V * np.sqrt(rho / jatm.RHO_SL)
+    out["velocities/ve-kts"] = lambda: V * np.sqrt(rho / jatm.RHO_SL) * kt
     return out
