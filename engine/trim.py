@@ -187,6 +187,8 @@ class TrimProblem:
     flight condition fixes altitude (density, speed of sound) and V is a state.
     """
 
+    points: int | None = None   # over several flight conditions: how many (one per point)
+
     def __init__(self, aircraft: Aircraft, condition: FlightCondition, system: System | str,
                  constraint_names: tuple[str, ...] | list[str]):
         from .equations import SYSTEMS
