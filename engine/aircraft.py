@@ -159,6 +159,11 @@ class Aircraft:
     interpolation: str = "linear"
     choices: tuple[tuple[str, str], ...] = ()  # non-default modelling choices (choices.json)
 
+    @property
+    def thrustless(self) -> bool:
+        """No thrust and nothing else the throttle moves (a glider without airbrake)."""
+        return bool(getattr(self.model, "thrustless", False))
+
     def with_x_cg(self, x_cg: float) -> "Aircraft":
         if not (math.isfinite(x_cg) and 0.0 < x_cg < 1.0):
             raise AircraftDataError(f"x_cg must be a fraction of cbar between 0 and 1, got {x_cg}")

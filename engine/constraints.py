@@ -26,27 +26,33 @@ PAPER_SETS = {
 }
 
 
-def validate_names(system: System, names) -> tuple[str, ...]:
-    """Check a set of constraint names; return them in canonical order."""
+def validate_names(system: System, names, free: tuple[str, ...] = (), why: str = "") -> tuple[str, ...]:
+    """Check a set of constraint names; return them in canonical order.  ``free``: parameters
+    that are results, not constraints, for this aircraft (a glider's gamma; ``why`` says so)."""
     known = PARAMETERS[system.name]
     names = list(names)
+    given = [k for k in names if k in free]
+    if given:
+        raise SpecError(f"{given[0]} is not a maneuver parameter here: {why}")
     unknown = [k for k in names if k not in known]
     if unknown:
         raise SpecError(f"unknown maneuver parameter {unknown[0]!r} for the {system.name} system; "
                         f"known: {', '.join(known)}")
     if len(set(names)) != len(names):
         raise SpecError(f"a maneuver parameter is given twice: {', '.join(names)}")
-    if len(names) != system.m:
-        raise SpecError(f"the {system.name} system has {system.m} controls and needs {system.m} "
-                        f"constraints, got {len(names)} ({', '.join(names) or 'none'})")
+    m = system.m - len(free)
+    if len(names) != m:
+        raise SpecError(f"the {system.name} system has {m} controls{' here' if free else ''} and needs {m} "
+                        f"constraints, got {len(names)} ({', '.join(names) or 'none'})" + (f"; {why}" if free else ""))
     if system is FULL and "turn_rate" in names and "radius" in names:
         raise SpecError("give turn_rate or radius, not both")
     return tuple(k for k in known if k in names)
 
 
-def validate_constraints(system: System, values: dict[str, float]) -> tuple[tuple[str, ...], np.ndarray]:
+def validate_constraints(system: System, values: dict[str, float], free: tuple[str, ...] = (),
+                         why: str = "") -> tuple[tuple[str, ...], np.ndarray]:
     """Check a constraint set and return (names in a canonical order, values)."""
-    names = validate_names(system, values)
+    names = validate_names(system, values, free, why)
     for k, v in values.items():
         if not (isinstance(v, (int, float)) and math.isfinite(v)):
             raise SpecError(f"maneuver parameter {k} must be a finite number, got {v!r}")

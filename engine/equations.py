@@ -23,7 +23,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from .aircraft import Aircraft
-from .atmosphere import FlightCondition
+from .atmosphere import FlightCondition, take_conditions
+from .blocks import loads_blocks
 
 
 @dataclass(frozen=True)
@@ -40,6 +41,9 @@ class System:
     def m(self) -> int:
         return len(self.controls)
 
+
+# what the build-up reads (Aircraft.model.loads): every state but theta and phi, every control
+LOADS_STATES = ("p", "q", "r", "alpha", "beta", "V")
 
 FULL = System("full", ("p", "q", "r", "alpha", "beta", "V", "theta", "phi"),
               ("elevator", "aileron", "rudder", "throttle"))
@@ -77,40 +81,48 @@ class Dynamics:
         self.weight = ac.mass * self.g
 
     # -- pieces -------------------------------------------------------------------
-    def _split(self, x, u):
+    def _split(self, x, u, condition=None):
         if self.system is FULL:
             p, q, r, alpha, beta, V, theta, phi = x.T
             de, da, dr, thr = u.T
         else:
             p, q, r, alpha, beta = x.T
-            V = np.broadcast_to(self.condition.V, p.shape) * 1.0
+            V = np.broadcast_to((condition or self.condition).V, p.shape) * 1.0
             theta = phi = None
             de, da, dr = u.T
             thr = None
         return p, q, r, alpha, beta, V, theta, phi, de, da, dr, thr
 
-    def forces(self, x, u):
+    def forces(self, x, u, rows=None):
         """Body-axis specific forces (m/s^2) and moments (N m) acting on the airframe.
 
-        Returns (ax, ay, az, L, M, N): aerodynamic plus thrust, gravity not included.
+        Returns (ax, ay, az, L, M, N): aerodynamic plus thrust, gravity not included.  ``rows``:
+        which rows of a stacked condition x and u are (None: all, in order).
         """
         ac = self.aircraft
-        p, q, r, alpha, beta, V, theta, phi, de, da, dr, thr = self._split(x, u)
+        cond = self.condition
+        if rows is not None and np.ndim(cond.altitude) > 0:
+            cond = take_conditions(cond, rows)
+        p, q, r, alpha, beta, V, theta, phi, de, da, dr, thr = self._split(x, u, cond)
         # the one call into the build-up (its interface: engine/models/base.py)
-        X, Y, Z, L, M, N = ac.model.loads(alpha, beta, p, q, r, V, de, da, dr, thr, self.condition,
-                                          ac.x_cg - ac.x_cg_ref)
+        X, Y, Z, L, M, N = ac.model.loads(alpha, beta, p, q, r, V, de, da, dr, thr, cond, ac.x_cg - ac.x_cg_ref)
         return X / ac.mass, Y / ac.mass, Z / ac.mass, L, M, N
 
-    def f(self, x: np.ndarray, u: np.ndarray) -> np.ndarray:
+    def f(self, x: np.ndarray, u: np.ndarray, blocks=None) -> np.ndarray:
         """State derivative xdot, (N, n), SI."""
-        return self.f_and_load(x, u)[0]
+        return self.f_and_load(x, u, blocks)[0]
 
-    def f_and_load(self, x: np.ndarray, u: np.ndarray):
-        """xdot (N, n) and the body-axis load factors (n_z, n_y) of the same evaluation."""
+    def f_and_load(self, x: np.ndarray, u: np.ndarray, blocks=None):
+        """xdot (N, n) and the body-axis load factors (n_z, n_y) of the same evaluation.
+        ``blocks`` (B, groups): the rows are point-major blocks of B, and the blocks of each group
+        have equal build-up inputs (they differ in theta or phi only): ``blocks.loads_blocks``."""
         x = np.atleast_2d(x)
         u = np.atleast_2d(u)
         p, q, r, alpha, beta, V, theta, phi, *_ = self._split(x, u)
-        ax, ay, az, L, M, N = self.forces(x, u)
+        if blocks is None:
+            ax, ay, az, L, M, N = self.forces(x, u)
+        else:
+            ax, ay, az, L, M, N = loads_blocks(self.forces, x, u, *blocks)
         load = (-az / self.g, ay / self.g)
         ca, sa, cb, sb = np.cos(alpha), np.sin(alpha), np.cos(beta), np.sin(beta)
         ub, vb, wb = V * ca * cb, V * sb, V * sa * cb

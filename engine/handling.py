@@ -199,6 +199,8 @@ def flight_figures(problem, x: np.ndarray, u: np.ndarray) -> dict:
     margins = {}
     n = problem.system.n
     for j, name in enumerate(problem.system.controls):
+        if name == "throttle" and getattr(problem, "glide", False):
+            continue   # held at 0: no thrust to set
         lo, hi = float(problem.lower[n + j]), float(problem.upper[n + j])
         val = float(u[j])
         to_lo, to_hi = val - lo, hi - val

@@ -7,6 +7,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+from .equations import LOADS_STATES
 from .handling import empty_point_arrays, point_arrays
 from .stability import NOT_CLASSIFIED, classify
 
@@ -40,8 +41,12 @@ def linearize(problem: "TrimProblem", x: np.ndarray, u: np.ndarray, *, rel_step:
     zm[:, idx, idx] -= h
     rows = [zp, zm] + ([z[:, None, :]] if sides else [])
     both = np.concatenate(rows, axis=1).reshape(-1, k)
-    dyn = problem.at(np.repeat(np.arange(N), both.shape[0] // N)).dyn   # each row in its point's condition
-    F = dyn.f(both[:, :n], both[:, n:]).reshape(N, -1, n)
+    B = both.shape[0] // N
+    dyn = problem.at(np.repeat(np.arange(N), B)).dyn   # each row in its point's condition
+    # the +-h rows of theta and phi (and the point itself) have equal build-up inputs (engine/blocks.py)
+    free = [j for j, s in enumerate(problem.system.states) if s not in LOADS_STATES]
+    group = [b for j in free for b in (j, k + j)] + ([2 * k] if sides else [])
+    F = dyn.f(both[:, :n], both[:, n:], (B, [group] if len(group) > 1 else [])).reshape(N, -1, n)
     Fp, Fm = F[:, :k], F[:, k:2 * k]
     D = ((Fp - Fm) / (2.0 * h[:, :, None])).transpose(0, 2, 1)  # (N, n, k)
     if not sides:

@@ -25,7 +25,7 @@ import numpy as np
 from .aircraft import Aircraft
 from .atmosphere import FlightCondition, stack_conditions, take_conditions
 from .constraints import constraint_residual, validate_constraints, validate_names
-from .equations import REDUCED, Dynamics, System
+from .equations import LOADS_STATES, REDUCED, Dynamics, System
 from .errors import SpecError
 from .stability import class_name
 from .newton import newton
@@ -198,7 +198,11 @@ class TrimProblem:
                 raise SpecError(f"unknown system {system!r}; known: {', '.join(SYSTEMS)}")
             system = SYSTEMS[system]
         self.system = system
-        self.constraint_names = validate_names(system, constraint_names)
+        # an aircraft without thrust (a glider without airbrake): its throttle does nothing, so in the
+        # full system it is held at 0 and the flight-path angle is what the glide gives, not a constraint
+        self.glide = system.name == "full" and bool(getattr(aircraft, "thrustless", False))
+        self.free = ("gamma",) if self.glide else ()
+        self.constraint_names = validate_names(system, constraint_names, self.free, glide_note(aircraft))
         self.aircraft = aircraft
         self.condition = condition
         self.dyn = Dynamics(aircraft, condition, system)
@@ -227,6 +231,8 @@ class TrimProblem:
                 hard_lo[i], hard_hi[i] = hard[s]
         lo[..., n:] = aircraft.control_min[:m]
         hi[..., n:] = aircraft.control_max[:m]
+        if self.glide:   # the idle throttle held at 0: the middle of a nominal interval, never a limit
+            lo[..., n + 3], hi[..., n + 3] = -1.0, 1.0
         self.lower, self.upper = lo, hi
         self.range = hi - lo
         self.hard_lower, self.hard_upper = hard_lo, hard_hi
@@ -258,12 +264,15 @@ class TrimProblem:
         return TrimProblem(self.aircraft, take_conditions(self.condition, i), self.system, self.constraint_names)
 
     # -- the augmented system ------------------------------------------------------
-    def residual(self, z: np.ndarray, y: np.ndarray) -> np.ndarray:
-        """[f(x, u); g(x, u) - y], (N, n + m)."""
+    def residual(self, z: np.ndarray, y: np.ndarray, blocks=None) -> np.ndarray:
+        """[f(x, u); g(x, u) - y], (N, n + m).  ``blocks``: see ``Dynamics.f_and_load``."""
         n = self.system.n
         x, u = z[:, :n], z[:, n:]
-        xdot, load = self.dyn.f_and_load(x, u)
-        return np.concatenate([xdot, constraint_residual(self.system, self.constraint_names, x, load, y)], axis=1)
+        xdot, load = self.dyn.f_and_load(x, u, blocks)
+        g = [constraint_residual(self.system, self.constraint_names, x, load, y)]
+        if self.glide:
+            g.append(u[:, 3:4])   # throttle = 0
+        return np.concatenate([xdot] + g, axis=1)
 
     def residual_jacobian(self, z: np.ndarray, y: np.ndarray, fd_step: float):
         """Residual (N, k) and forward-difference Jacobian (N, k, k), one batched evaluation."""
@@ -272,8 +281,10 @@ class TrimProblem:
         zz = np.repeat(z[:, None, :], k + 1, axis=1)
         idx = np.arange(k)
         zz[:, idx + 1, idx] += h
-        R = self.at(np.repeat(np.arange(N), k + 1)).residual(zz.reshape(N * (k + 1), k),
-                                                             np.repeat(y, k + 1, axis=0)).reshape(N, k + 1, k)
+        # theta's and phi's rows have the point's build-up inputs: their loads are copied (engine/blocks.py)
+        free = [0] + [j + 1 for j, s in enumerate(self.system.states) if s not in LOADS_STATES]
+        R = self.at(np.repeat(np.arange(N), k + 1)).residual(zz.reshape(N * (k + 1), k), np.repeat(y, k + 1, axis=0),
+                                                             (k + 1, [free])).reshape(N, k + 1, k)
         F = R[:, 0, :]
         J = ((R[:, 1:, :] - F[:, None, :]) / h[:, :, None]).transpose(0, 2, 1)
         return F, J
@@ -295,7 +306,7 @@ class TrimProblem:
             z[:, 2] = w * np.sin(alpha) * np.cos(beta)
             return z
         V = c.get("V", np.broadcast_to(self.condition.V, (N,)))
-        gamma = c.get("gamma", np.zeros(N))
+        gamma = c.get("gamma", np.full(N, -0.05 if self.glide else 0.0))   # a glide: about -3 deg
         if "turn_rate" in c:
             omega = c["turn_rate"]
         elif "radius" in c:
@@ -309,7 +320,7 @@ class TrimProblem:
         z[:, 0] = -omega * np.sin(theta)
         z[:, 1] = omega * np.sin(phi) * np.cos(theta)
         z[:, 2] = omega * np.cos(phi) * np.cos(theta)
-        z[:, n + 3] = 0.5  # throttle
+        z[:, n + 3] = 0.0 if self.glide else 0.5  # throttle
         return z
 
     # -- Newton ----------------------------------------------------------------------
@@ -326,8 +337,8 @@ class TrimProblem:
         N, kc = y.shape
         n, m = self.system.n, self.system.m
         k = n + m
-        if kc != m:
-            raise SpecError(f"expected {m} constraint values per point, got {kc}")
+        if kc != len(self.constraint_names):
+            raise SpecError(f"expected {len(self.constraint_names)} constraint values per point, got {kc}")
         if self.points is not None and N != self.points:
             raise SpecError(f"{N} points for a problem over {self.points} flight conditions")
         z = self.default_guess(y) if z0 is None else np.array(np.atleast_2d(z0), dtype=float)
@@ -346,6 +357,11 @@ class TrimProblem:
                          problem=self, jacobian_inverse=jac.H)
 
 
+def glide_note(aircraft) -> str:
+    return (f"{aircraft.name} has no thrust: in the full system its throttle is held at 0 and the flight-path "
+            "angle gamma is the glide's result; give V, turn_rate or radius, and beta or phi")
+
+
 def _finite(v) -> float | None:
     return float(v) if np.isfinite(v) else None
 
@@ -357,7 +373,7 @@ def trim(aircraft: Aircraft, condition: FlightCondition, system: System | str, c
     Without a guess the start-point options (limited steps, more iterations) are used.
     """
     problem = TrimProblem(aircraft, condition, system, tuple(constraints))
-    names, y = validate_constraints(problem.system, constraints)
+    names, y = validate_constraints(problem.system, constraints, problem.free, glide_note(aircraft))
     check_trim_request(aircraft, condition, problem.system.name, constraints)
     opts = options if options is not None else TrimOptions().for_start()
     batch = problem.solve(y[None, :], None if guess is None else np.atleast_2d(guess), opts)

@@ -131,20 +131,31 @@ def turn_summary(rows) -> str:
 def held_summary(ac) -> str:
     """JSBSim's accelerations at aeset's trims of a rocket (climbs) or glider (descents)."""
     rocket = any(e.engine.kind == "rocket" for e in ac.model.m.engines)
-    if rocket:
+    glide = ac.thrustless   # no airbrake either: gamma is the glide's result (trim.TrimProblem.glide)
+    if glide and ac.mass < 2000.0:   # a sailplane
+        cases = [(300.0, V, None) for V in (20.0, 25.0, 30.0)]
+        what = "straight glides 20-30 m/s, 300 m (gamma the result)"
+    elif glide:   # an unpowered heavy vehicle (the Shuttle, the X-15 without oxidizer)
+        cases = [(10000.0, FlightCondition.from_mach(10000.0, m, "jsbsim").V, None) for m in (0.4, 0.6, 0.8)]
+        what = "straight glides M 0.4-0.8, 10 km (gamma the result)"
+    elif rocket:
         cases = [(10000.0, FlightCondition.from_mach(10000.0, m, "jsbsim").V, g) for m in (1.2, 1.5, 1.8) for g in (30.0, 45.0, 60.0)]
         what = "rocket climbs M 1.2-1.8, gamma 30-60 deg, 10 km"
     else:
         cases = [(300.0, V, g) for V in (25.0, 30.0, 35.0) for g in (-3.0, -4.0)]
         what = "descents 25-35 m/s, gamma -3, -4 deg, 300 m"
-    held = []
+    held, glides = [], []
     for h, V, g in cases:
-        c = equilibrium_check(ac, h, {"V": V, "gamma": g * DEG, "turn_rate": 0.0, "beta": 0.0})
+        c = equilibrium_check(ac, h, {"V": V, "turn_rate": 0.0, "beta": 0.0} | ({} if g is None else {"gamma": g * DEG}))
         if c["status"] == "attainable":
             held.append((c["linear_g"], c["angular"]))
+            if glide:
+                r = c["result"]
+                glides.append(-r.batch.problem.dyn.outputs(r.x[None], r.u[None])["gamma"][0] / DEG)
     if not held:
         return f"JSBSim's trim cannot trim it; no attainable point among {what}"
-    return (f"JSBSim's trim cannot trim it; JSBSim's accelerations at aeset's {len(held)} attainable {what}: "
+    angles = f" (glide angles {min(glides):.2f}-{max(glides):.2f} deg)" if glides else ""
+    return (f"JSBSim's trim cannot trim it; JSBSim's accelerations at aeset's {len(held)} attainable {what}{angles}: "
             f"max {max(h[0] for h in held):.1e} g, {max(h[1] for h in held):.1e} rad/s^2")
 
 
@@ -185,7 +196,8 @@ def matrix() -> tuple[list[str], dict]:
         elif rocket or m.bindings.brake:
             ts = ("rocket: " if rocket else "glider, airbrake as throttle: ") + held_summary(ac)
         else:
-            ts = "unpowered without airbrake: reduced system only" + (" (its rocket is starved)" if m.starved else "")
+            ts = ("glider without airbrake, throttle held at 0: " + held_summary(ac)
+                  + (" (its rocket is starved)" if m.starved else ""))
         note = "none found" if not m.bindings.side else "controls/limits from data/jsbsim/" + name + ".json"
         lines.append(f"| {name} | {loads} | yes | {err:.1e} ({w['n']} states) | {ts} | {tt} | {describe(m) or '-'} | {note} |")
         print(f"{name}: {time.perf_counter() - t:.1f} s", file=sys.stderr, flush=True)

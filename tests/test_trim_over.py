@@ -41,8 +41,8 @@ def test_all_conditions_batch_gives_the_per_condition_trims(name, atm):
     assert ok.sum() >= 8 and (~ok).sum() >= (2 if name == "f16" else 0)   # the f16: limits, reasons too
     for key in ("x", "u"):
         assert np.max(np.abs(cat(per, key)[ok] - getattr(over, key)[ok])) <= 1e-10
-    ev = cat(per, "eigenvalues")[ok]
-    assert np.max(np.abs(ev - over.eigenvalues[ok]) / np.maximum(1.0, np.abs(ev))) <= 1e-8
+    ev = np.sort_complex(cat(per, "eigenvalues")[ok])
+    assert np.max(np.abs(ev - np.sort_complex(over.eigenvalues[ok])) / np.maximum(1.0, np.abs(ev))) <= 1e-8
     assert np.array_equal(cat(per, "stability"), over.stability)
     reasons = [b.reason(i) for b in per for i in range(b.status.size)]
     assert reasons == [over.reason(i) for i in range(over.status.size)]

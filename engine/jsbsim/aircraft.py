@@ -76,6 +76,8 @@ class JSBSimBuildup:
     def __init__(self, model: JSBSimModel, config: dict | None = None):
         self.m = model
         self.config = dict(config or {})   # {JSBSim command property: value} (config.commands)
+        # no engine and no airbrake: nothing the throttle moves (trim.TrimProblem: a glide's gamma is a result)
+        self.thrustless = not model.engines and not model.bindings.brake
 
     def env_for(self, alpha, beta, p, q, r, V, controls: dict, condition, dx_cg: float, config=None):
         m = self.m
@@ -303,7 +305,8 @@ def _caveat(m: JSBSimModel) -> str:
         base += "; its rocket is starved (no propellant in the file's load)"
     if m.bindings.brake:
         return base + f"; unpowered: throttle is the airbrake ({m.bindings.brake}, 0..1), steady descents only"
-    return base + "; unpowered, no airbrake: reduced system only (the full system's throttle does nothing)"
+    return base + ("; unpowered, no airbrake: in the full system the throttle is held at 0 and gamma is the "
+                   "steady glide's result, not a constraint (give V, turn_rate or radius, beta or phi)")
 
 
 def _files(path: Path) -> list[Path]:

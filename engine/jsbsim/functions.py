@@ -22,6 +22,7 @@ import math
 
 import numpy as np
 
+from .lookup import Table  # noqa: F401  (read by propeller.py, piston.py)
 from .xml import JSBSimError, Node
 
 
@@ -33,6 +34,7 @@ class Env:
         self.values = values
         self.providers = providers
         self._busy: set = set()
+        self.located: dict = {}   # the tables' cells of each key array (lookup.Breaks.locate)
 
     def get(self, name: str) -> np.ndarray:
         """A property's values: arrays (N,) or scalars (constant over the batch)."""
@@ -92,85 +94,6 @@ def property_ref(text: str, node: Node) -> Expr:
 # how the tables of the model being compiled are read (``tables.INTERPOLATIONS``); ``load_jsbsim``
 # sets it around one model's compilation, so a model's tables all read alike
 TABLE_INTERPOLATION: contextvars.ContextVar[str] = contextvars.ContextVar("table_interpolation", default="linear")
-
-
-class Table:
-    """An N-D table (1..4 arguments) interpolated linearly and clamped as FGTable does.
-
-    With another ``interpolation`` (aeset's option; JSBSim itself is linear) the clamped keys are
-    read by ``tables.make_table`` instead; a table with a repeated or single breakpoint (a step)
-    stays linear.
-    """
-
-    def __init__(self, breakpoints: list[np.ndarray], data: np.ndarray, interpolation: str = "linear"):
-        self.bp = [np.asarray(b, dtype=float) for b in breakpoints]
-        self.data = np.ascontiguousarray(data, dtype=float)
-        self.flat = self.data.ravel()
-        self.strides = [int(np.prod(self.data.shape[k + 1:])) for k in range(self.data.ndim)]
-        self.smooth = None
-        if interpolation != "linear" and all(b.size >= 2 and np.all(np.diff(b) > 0) for b in self.bp):
-            from ..tables import make_table
-
-            self.smooth = make_table(self.bp, self.data, interpolation)
-
-    ext: tuple = ()
-
-    def __call__(self, *keys):
-        v = self.clamped(*keys)
-        for d, span in enumerate(self.ext):
-            if span is not None:
-                v = v + self._beyond(d, span, keys)
-        return v
-
-    def _beyond(self, d, span, keys):
-        """The end intervals' slope times the excess beyond ``span`` along dimension d (0 inside)."""
-        lo, hi = span
-        x = np.asarray(keys[d], dtype=float)
-        excess = x - np.clip(x, lo, hi)
-        if not np.any(excess):
-            return 0.0
-        bp = self.bp[d]
-        out = 0.0
-        for side, (a, b) in ((excess > 0, (bp[-2], bp[-1])), (excess < 0, (bp[0], bp[1]))):
-            if np.any(side):
-                ka, kb = list(keys), list(keys)
-                ka[d], kb[d] = a, b
-                slope = (self.clamped(*kb) - self.clamped(*ka)) / (b - a)
-                out = out + np.where(side, slope * excess, 0.0)
-        return out
-
-    def clamped(self, *keys):
-        """JSBSim's value: linear inside (or aeset's interpolation option), the end values held
-        beyond the ends."""
-        if self.smooth is not None:
-            keys = np.broadcast_arrays(*(np.clip(np.asarray(k, dtype=float), b[0], b[-1])
-                                         for b, k in zip(self.bp, keys)))
-            return self.smooth(*(np.atleast_1d(k) for k in keys)).reshape(keys[0].shape)
-        if len(self.bp) == 1:   # np.interp holds the end values beyond the ends, as FGTable does
-            return np.interp(keys[0], self.bp[0], self.data)
-        index = 0
-        weights = []
-        for bp, key, stride in zip(self.bp, keys, self.strides):
-            key = np.clip(np.asarray(key, dtype=float), bp[0], bp[-1])
-            if bp.size == 1:
-                weights.append((0, None))
-                continue
-            i = np.clip(np.searchsorted(bp, key, side="right") - 1, 0, bp.size - 2)
-            span = bp[i + 1] - bp[i]
-            with np.errstate(invalid="ignore", divide="ignore"):
-                t = np.where(span > 0, (key - bp[i]) / np.where(span > 0, span, 1.0), 1.0)
-            index = index + i * stride
-            weights.append((stride, t))
-        out = 0.0
-        # sum over the 2^d corners of the cell
-        corners = [(index, 1.0)]
-        for stride, t in weights:
-            if t is None:
-                continue
-            corners = [(j + stride * c, w * (t if c else 1.0 - t)) for j, w in corners for c in (0, 1)]
-        for j, w in corners:
-            out = out + w * self.flat.take(j)
-        return out
 
 
 def _numbers(node: Node, text: str) -> list[float]:
@@ -236,11 +159,11 @@ def compile_table(node: Node) -> Expr:
             raise node.fail("breakpoints are not increasing")
     table = Table(bp, data, TABLE_INTERPOLATION.get())
     fns = [a.fn for a in args]
-    if len(fns) == 1 and table.smooth is None:
+    if len(fns) == 1:
         f0 = fns[0]
-        fn = lambda env: table(f0(env))  # noqa: E731
+        fn = lambda env: table(f0(env), env=env)  # noqa: E731
     else:
-        fn = lambda env: table(*(f(env) for f in fns))  # noqa: E731
+        fn = lambda env: table(*(f(env) for f in fns), env=env)  # noqa: E731
     e = Expr(fn, [ref for a in args for ref in a.refs])
     e.table = table  # the X region reads the breakpoints
     e.args = args

@@ -1,0 +1,157 @@
+"""JSBSim's tables for a batch: linear interpolation clamped at the end breakpoints
+(JSBSim-Team/jsbsim, src/math/FGTable.cpp, GetValue), 1 to 4 dimensions.
+
+Finding each key's cell is most of a lookup's cost, and many tables of a model share their
+breakpoints and their key (the f16's 35 tables read alpha through 25 copies of the same 12
+breakpoints).  So the breakpoints of a dimension are one shared ``Breaks`` object, and within
+one evaluation (an ``Env``) the cell of a key array in a ``Breaks`` is found once and reused by
+every table that reads it.  The search itself is a lookup in a uniform grid finer than the
+smallest breakpoint interval, corrected by one comparison each way: the same cell as
+``searchsorted(bp, key, side="right") - 1`` without a binary search per point.
+"""
+from __future__ import annotations
+
+import itertools
+import math
+
+import numpy as np
+
+_SHARED: dict = {}
+_FINE_MAX = 1 << 16   # cells of the search grid; breakpoints finer than this fall back to searchsorted
+
+
+class Breaks:
+    """The breakpoints of one table dimension and the cell search over them."""
+
+    def __init__(self, bp: np.ndarray):
+        self.bp = bp
+        self.n = n = bp.size
+        self.lo, self.hi = float(bp[0]), float(bp[-1])
+        self.grid = None
+        d = np.diff(bp)
+        if n >= 2 and np.all(d > 0):
+            w = float(d.min()) / 2.0   # a grid cell holds at most one breakpoint
+            cells = int(math.ceil((self.hi - self.lo) / w)) + 2
+            if cells <= _FINE_MAX:
+                self.inv_w, self.cells = 1.0 / w, cells
+                self.grid = np.clip(np.searchsorted(bp, self.lo + np.arange(cells) * w, side="right") - 1, 0, n - 2)
+
+    @staticmethod
+    def of(bp: np.ndarray) -> "Breaks":
+        """The shared Breaks of these breakpoint values."""
+        key = bp.tobytes()
+        b = _SHARED.get(key)
+        if b is None:
+            b = _SHARED[key] = Breaks(bp)
+        return b
+
+    def locate(self, key, env=None):
+        """(cell index, fraction t in the cell, whether any key was clamped); (0, None, clamped) for
+        a single breakpoint.  Cached in ``env`` per key array."""
+        cache = getattr(env, "located", None)
+        if cache is not None and isinstance(key, np.ndarray):
+            hit = cache.get((id(self), id(key)))
+            if hit is not None and hit[0] is key:   # the array itself is held: its id is not reused
+                return hit[1]
+            out = self._locate(key)
+            cache[(id(self), id(key))] = (key, out)
+            return out
+        return self._locate(key)
+
+    def _locate(self, key):
+        raw = np.asarray(key, dtype=float)
+        key = np.clip(raw, self.lo, self.hi)
+        clamped = bool(np.any(key != raw))
+        bp, n = self.bp, self.n
+        if n == 1:
+            return 0, None, clamped
+        if self.grid is not None:
+            c = ((key - self.lo) * self.inv_w).astype(np.intp)
+            c = np.minimum(c, self.cells - 1)
+            i = self.grid[c]
+            i = i + (key >= bp[i + 1])
+            i = i - (key < bp[i])
+            i = np.minimum(i, n - 2)
+            return i, (key - bp[i]) / (bp[i + 1] - bp[i]), clamped
+        i = np.clip(np.searchsorted(bp, key, side="right") - 1, 0, n - 2)
+        span = bp[i + 1] - bp[i]
+        with np.errstate(invalid="ignore", divide="ignore"):
+            t = np.where(span > 0, (key - bp[i]) / np.where(span > 0, span, 1.0), 1.0)
+        return i, t, clamped
+
+
+class Table:
+    """An N-D table (1..4 arguments) interpolated linearly and clamped as FGTable does.
+
+    With another ``interpolation`` (aeset's option; JSBSim itself is linear) the clamped keys are
+    read by ``tables.make_table`` instead; a table with a repeated or single breakpoint (a step)
+    stays linear.  ``ext`` (set by the loader): per dimension, a span beyond the breakpoints over
+    which the end intervals' slope continues (None: held, as JSBSim).
+    """
+
+    def __init__(self, breakpoints: list[np.ndarray], data: np.ndarray, interpolation: str = "linear"):
+        self.bp = [np.ascontiguousarray(b, dtype=float) for b in breakpoints]
+        self.breaks = [Breaks.of(b) for b in self.bp]
+        self.data = np.ascontiguousarray(data, dtype=float)
+        self.flat = self.data.ravel()
+        self.strides = [int(np.prod(self.data.shape[k + 1:])) for k in range(self.data.ndim)]
+        self.smooth = None
+        if interpolation != "linear" and all(b.size >= 2 and np.all(np.diff(b) > 0) for b in self.bp):
+            from ..tables import make_table
+
+            self.smooth = make_table(self.bp, self.data, interpolation)
+
+    ext: tuple = ()
+
+    def __call__(self, *keys, env=None):
+        v = self.clamped(*keys, env=env)
+        for d, span in enumerate(self.ext):
+            if span is not None and self.breaks[d].locate(keys[d], env)[2]:   # only a clamped key goes beyond
+                v = v + self._beyond(d, span, keys, env)
+        return v
+
+    def _beyond(self, d, span, keys, env=None):
+        """The end intervals' slope times the excess beyond ``span`` along dimension d (0 inside)."""
+        lo, hi = span
+        x = np.asarray(keys[d], dtype=float)
+        excess = x - np.clip(x, lo, hi)
+        if not np.any(excess):
+            return 0.0
+        bp = self.bp[d]
+        out = 0.0
+        for side, (a, b) in ((excess > 0, (bp[-2], bp[-1])), (excess < 0, (bp[0], bp[1]))):
+            if np.any(side):
+                ka, kb = list(keys), list(keys)
+                ka[d], kb[d] = a, b
+                slope = (self.clamped(*kb, env=env) - self.clamped(*ka, env=env)) / (b - a)
+                out = out + np.where(side, slope * excess, 0.0)
+        return out
+
+    def clamped(self, *keys, env=None):
+        """JSBSim's value: linear inside (or aeset's interpolation option), the end values held
+        beyond the ends."""
+        if self.smooth is not None:
+            keys = np.broadcast_arrays(*(np.clip(np.asarray(k, dtype=float), b[0], b[-1])
+                                         for b, k in zip(self.bp, keys)))
+            return self.smooth(*(np.atleast_1d(k) for k in keys)).reshape(keys[0].shape)
+        cells = [br.locate(key, env) for br, key in zip(self.breaks, keys)]
+        return self._interpolate([(i, t) for i, t, _ in cells])
+
+    def _interpolate(self, cells):
+        """Multilinear interpolation from each dimension's (cell, fraction); fraction None: a single
+        breakpoint."""
+        index, dims = 0, []
+        for (i, t), stride in zip(cells, self.strides):
+            if t is not None:
+                index = index + i * stride
+                dims.append((stride, t))
+        flat = self.flat
+        if not dims:
+            return flat.take(index)
+        # the 2^d corners, the last dimension toggling fastest; then interpolate dimension by dimension
+        vals = [flat.take(index + sum(c * s for c, (s, _) in zip(cs, dims)))
+                for cs in itertools.product((0, 1), repeat=len(dims))]
+        for _, t in reversed(dims):
+            vals = [a + (b - a) * t for a, b in zip(vals[0::2], vals[1::2])]
+        return vals[0]
+
