@@ -73,8 +73,8 @@ def depth_html(report: dict) -> str:
         else:
             v, unit = display_value(k, f[k])
             items.append(f"{label} {v:.4g}{unit}")
-    margins = ", ".join(f"{html.escape(c)} {display_value(c, m['margin'])[0]:.3g}{display_value(c, m['margin'])[1]}"
-                        for c, m in f["control_margins"].items())
+    margins = ", ".join(f"{html.escape(c)} {display_value(c, m['margin'], m.get('unit'))[0]:.3g}"
+                        f"{display_value(c, m['margin'], m.get('unit'))[1]}" for c, m in f["control_margins"].items())
     parts.append(f"<div style='font-size:12px'>{html.escape(', '.join(items))}<br>"
                  f"<span style='color:#555'>margin to limit: {margins}</span></div>")
     hq = report["handling_qualities"]

@@ -28,8 +28,8 @@ def h5_bytes(sec: Section) -> bytes:
         return sec.save(Path(d) / "section.h5").read_bytes()
 
 
-def _unit(name: str) -> str:
-    u = display_value(name, 1.0)[1].strip()
+def _unit(name: str, si_unit: str | None = None) -> str:
+    u = display_value(name, 1.0, si_unit)[1].strip()
     return f"{name}_{u.replace('/', 'p')}" if u else name
 
 
@@ -43,7 +43,7 @@ def line_csv(line: Section) -> bytes:
     ev = np.asarray(line["eigenvalues"])
     n_ev = ev.shape[1] if ev.ndim == 2 else 0
     head = ([_unit(ax.name), "status", "stability"] + [_unit(s) for s in line.states]
-            + [_unit(c) for c in line.controls]
+            + [_unit(c, line.unit_of(c)) for c in line.controls]
             + [f"eig{k}_{part}" for k in range(n_ev) for part in ("re", "im")])
     out = io.StringIO()
     w = csv.writer(out)
@@ -54,7 +54,8 @@ def line_csv(line: Section) -> bytes:
         row = [f"{display_value(ax.name, float(v))[0]:.10g}", st.key,
                "" if cl is StabilityClass.NOT_CLASSIFIED else cl.key]
         for names, arr in ((line.states, line["x"][i]), (line.controls, line["u"][i])):
-            row += ["" if not np.isfinite(x) else f"{display_value(n, float(x))[0]:.10g}" for n, x in zip(names, arr)]
+            row += ["" if not np.isfinite(x) else f"{display_value(n, float(x), line.unit_of(n))[0]:.10g}"
+                    for n, x in zip(names, arr)]
         for k in range(n_ev):
             lam = ev[i, k]
             row += ["", ""] if not np.isfinite(lam) else [f"{lam.real:.10g}", f"{lam.imag:.10g}"]

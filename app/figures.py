@@ -34,8 +34,8 @@ def status_text(section: Section, index: tuple[int, ...]) -> str:
     return section.reason(index)
 
 
-def _disp(name: str, values) -> np.ndarray:
-    factor = display_value(name, 1.0)[0]
+def _disp(name: str, values, si_unit: str | None = None) -> np.ndarray:
+    factor = display_value(name, 1.0, si_unit)[0]
     return np.asarray(values, dtype=float) * factor
 
 
@@ -109,8 +109,8 @@ def spectrum_figure(eigenvalues, *, title: str = "Eigenvalues", subtitle: str = 
     return fig
 
 
-def _fmt_row(name: str, value: float) -> str:
-    v, unit = display_value(name, float(value))
+def _fmt_row(name: str, value: float, si_unit: str | None = None) -> str:
+    v, unit = display_value(name, float(value), si_unit)
     if abs(v) < 1e-12:  # a trim's round-off (beta -1.9e-32 deg) reads as 0
         v = 0.0
     return f"<tr><td>{html.escape(name)}</td><td style='text-align:right'>{v:.4g}</td><td>{unit.strip()}</td></tr>"
@@ -126,7 +126,7 @@ def point_html(section: Section, index: tuple[int, ...]) -> str:
                   f"{html.escape(status_text(section, idx))}</div>"]
     if section.attainable[idx]:
         rows = "".join(_fmt_row(n, v) for n, v in zip(section.states, section["x"][idx]))
-        rows += "".join(_fmt_row(n, v) for n, v in zip(section.controls, section["u"][idx]))
+        rows += "".join(_fmt_row(n, v, section.unit_of(n)) for n, v in zip(section.controls, section["u"][idx]))
         parts.append(f"<table class='ae'><tr><th>trim</th><th>value</th><th></th></tr>{rows}</table>")
         mrows = ""
         for m in mode_table(section["eigenvalues"][idx]):
@@ -242,7 +242,7 @@ def line_controls_figure(line: Section, *, subtitle: str = "") -> go.Figure:
     s = _disp(ax.name, ax.values)
     groups: dict[str, list[int]] = {}
     for c, name in enumerate(line.controls):
-        groups.setdefault(display_value(name, 1.0)[1].strip(), []).append(c)
+        groups.setdefault(display_value(name, 1.0, line.unit_of(name))[1].strip(), []).append(c)
     units = list(groups)
     rows = len(units)
     heights = [0.75, 0.25] if rows == 2 else None
@@ -256,18 +256,20 @@ def line_controls_figure(line: Section, *, subtitle: str = "") -> go.Figure:
             # later ones thinner: coinciding controls (two zeros) stay visible
             width = max(3.0 - 0.8 * k, 1.2)
             if br is not None:  # the whole branch, around its folds: stable solid, unstable dashed
-                add_branch_traces(fig, br, _disp(name, br.u[:, c]), name=name, color=color, width=width, row=r, col=1)
-                add_branch_events(fig, br, [_disp(name, br.u[:, c])], row=r, col=1, legend=r == 1 and k == 0)
+                shown = _disp(name, br.u[:, c], line.unit_of(name))
+                add_branch_traces(fig, br, shown, name=name, color=color, width=width, row=r, col=1)
+                add_branch_events(fig, br, [shown], row=r, col=1, legend=r == 1 and k == 0)
             else:
-                fig.add_trace(go.Scatter(x=s, y=_disp(name, line["u"][:, c]), mode="lines", name=name,
+                fig.add_trace(go.Scatter(x=s, y=_disp(name, line["u"][:, c], line.unit_of(name)), mode="lines", name=name,
                                          line=dict(width=width, color=color),
                                          hovertemplate=f"{name} %{{y:.4g}}<br>{ax.name} %{{x:.4g}}<extra></extra>"),
                               row=r, col=1)
             if name in limits:
                 for side, v in zip(("min", "max"), limits[name]):
-                    fig.add_hline(y=float(_disp(name, [v])[0]), line=dict(color=color, width=1, dash="dash"),
+                    fig.add_hline(y=float(_disp(name, [v], line.unit_of(name))[0]), line=dict(color=color, width=1, dash="dash"),
                                   opacity=0.7, name=f"{name} {side}", row=r, col=1)
-        fig.update_yaxes(title_text=f"control ({unit})" if unit else line.controls[groups[unit][0]],
+        fig.update_yaxes(title_text=f"control ({unit})" if unit else ("control (normalised)" if len(groups[unit]) > 1
+                                                                      else line.controls[groups[unit][0]]),
                          title_standoff=4, row=r, col=1)
         _events_on(fig, line.events, ax.name, row=r, col=1, labels=r == 1)
     if br is not None:

@@ -159,6 +159,21 @@ class Aircraft:
     interpolation: str = "linear"
     choices: tuple[tuple[str, str], ...] = ()  # non-default modelling choices (choices.json)
 
+    normalised_controls: tuple[str, ...] = ()  # controls set as normalised positions (-1..1), not angles
+
+    def control_unit(self, name: str) -> str:
+        """The SI unit of a control's values: "rad" for a surface angle, "1" for the throttle and for
+        a surface given as a normalised position (the T-38's JSBSim FCS defines no angles)."""
+        from .equations import UNITS
+
+        return "1" if name in self.normalised_controls else UNITS[name]
+
+    def units_of(self, names) -> list[str]:
+        """The SI unit of each state or control of ``names``."""
+        from .equations import UNITS
+
+        return [self.control_unit(n) if n in ("elevator", "aileron", "rudder", "throttle") else UNITS[n] for n in names]
+
     @property
     def thrustless(self) -> bool:
         """No thrust and nothing else the throttle moves (a glider without airbrake)."""

@@ -106,6 +106,7 @@ def cmd_trim(args) -> int:
         "condition": fc.as_dict(),
         "state": {k: _nan_to_none(v) for k, v in r.state.items()},
         "controls": {k: _nan_to_none(v) for k, v in r.controls.items()},
+        "control_units": dict(zip(r.controls, ac.units_of(r.controls))),   # "1": a normalised position
         "residual_norm": _nan_to_none(r.residual_norm),
         "iterations": r.iterations,
         "eigenvalues": _complex_list(r.eigenvalues) if r.attainable else [],
@@ -121,7 +122,7 @@ def cmd_trim(args) -> int:
     print(f"{ac.label}{model} at {fc.altitude:.0f} m, M {fc.mach:.3f}, V {fc.V:.2f} m/s ({args.atmosphere})")
     print(f"status: {r.reason} after {r.iterations} iterations, residual {r.residual_norm:.2e}")
     for k, v in list(r.state.items()) + list(r.controls.items()):
-        shown, unit = display_value(k, v)
+        shown, unit = display_value(k, v, ac.units_of([k])[0])
         print(f"  {k:>9} = {shown:12.6f}{unit}")
     if r.attainable:
         print(f"stability: {r.stability_class}")

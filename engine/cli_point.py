@@ -89,8 +89,8 @@ def print_point(rep: dict) -> None:
             parts.append(f"{k} {v:.4g}{unit}")
     print("flight: " + ", ".join(parts))
     print("control margins: " + ", ".join(
-        f"{c} {display_value(c, m['margin'])[0]:.3g}{display_value(c, m['margin'])[1]} to {m['nearest_limit']}"
-        for c, m in f["control_margins"].items()))
+        f"{c} {display_value(c, m['margin'], m.get('unit'))[0]:.3g}{display_value(c, m['margin'], m.get('unit'))[1]} "
+        f"to {m['nearest_limit']}" for c, m in f["control_margins"].items()))
     hq = rep["handling_qualities"]
     print(f"handling qualities ({hq['source']}):")
     sp = hq["short_period"]

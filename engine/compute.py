@@ -390,7 +390,7 @@ def _assemble(grid: Grid, st: State, ac: Aircraft, spec: SectionSpec, alternates
         "engine_version": engine_version(), "created": datetime.now(timezone.utc).isoformat(timespec="seconds"),
         "compute_seconds": round(seconds, 4), "title": spec.title,
         "region_lower": grid.lower.tolist(), "region_upper": grid.upper.tolist(),
-        "state_units": [UNITS[s] for s in system.states], "control_units": [UNITS[c] for c in system.controls],
+        "state_units": [UNITS[s] for s in system.states], "control_units": ac.units_of(system.controls),
     }
     if not point_analysis:
         attrs["point_analysis"] = 0

@@ -205,6 +205,7 @@ def flight_figures(problem, x: np.ndarray, u: np.ndarray) -> dict:
         val = float(u[j])
         to_lo, to_hi = val - lo, hi - val
         margins[name] = {"value": val, "min": lo, "max": hi, "margin": min(to_lo, to_hi),
+                         "unit": problem.aircraft.control_unit(name),
                          "margin_fraction": min(to_lo, to_hi) / (hi - lo),
                          "nearest_limit": "min" if to_lo <= to_hi else "max"}
     out["control_margins"] = margins

@@ -7,7 +7,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from .equations import LOADS_STATES
+from .equations import LOADS_STATES, Dynamics
 from .handling import empty_point_arrays, point_arrays
 from .stability import NOT_CLASSIFIED, classify
 
@@ -46,7 +46,8 @@ def linearize(problem: "TrimProblem", x: np.ndarray, u: np.ndarray, *, rel_step:
     # the +-h rows of theta and phi (and the point itself) have equal build-up inputs (engine/blocks.py)
     free = [j for j, s in enumerate(problem.system.states) if s not in LOADS_STATES]
     group = [b for j in free for b in (j, k + j)] + ([2 * k] if sides else [])
-    F = dyn.f(both[:, :n], both[:, n:], (B, [group] if len(group) > 1 else [])).reshape(N, -1, n)
+    blocks = ((B, [group] if len(group) > 1 else []),) if isinstance(dyn, Dynamics) else ()
+    F = dyn.f(both[:, :n], both[:, n:], *blocks).reshape(N, -1, n)
     Fp, Fm = F[:, :k], F[:, k:2 * k]
     D = ((Fp - Fm) / (2.0 * h[:, :, None])).transpose(0, 2, 1)  # (N, n, k)
     if not sides:

@@ -102,6 +102,8 @@ class Section:
             res = self.data["residual_norm"][idx] if "residual_norm" in self.data else np.nan
             extra = dict(bound=float((hi if side > 0 else lo)[k]), hard=hard_stop(names[k], side),
                          converged=bool(res <= tol) if np.isfinite(res) else None)
+        if k >= 0:
+            extra["si_unit"] = self.units[k]
         return describe(names, int(self.data["status"][idx]), k, side, float(self.data["limit_value"][idx]),
                         int(self.data["stability"][idx]), **extra)
 
@@ -158,6 +160,17 @@ class Section:
         su = self.attrs.get("state_units") or [UNITS.get(s, "1") for s in self.states]
         cu = self.attrs.get("control_units") or [UNITS.get(c, "1") for c in self.controls]
         return su, cu
+
+    @property
+    def units(self) -> list[str]:
+        """The SI unit of each state, then each control ("1" for a surface given as a normalised
+        position: the aircraft's own, ``Aircraft.control_unit``)."""
+        su, cu = self._element_units()
+        return list(su) + list(cu)
+
+    def unit_of(self, name: str) -> str:
+        """The SI unit of a state or control of this section (for ``units.display_value``)."""
+        return self.units[(self.states + self.controls).index(name)]
 
     def _file_attrs(self) -> dict:
         out = {"format": layout.FORMAT, "Conventions": layout.CONVENTIONS,

@@ -51,7 +51,7 @@ LIMITED_STATUSES = tuple(int(s) for s in Status if s.has_limit)
 
 
 def limit_phrase(name: str, side: int, value: float, bound: float, *, converged: bool | None = None,
-                 hard: float | None = None) -> str:
+                 hard: float | None = None, si_unit: str | None = None) -> str:
     """Which limit stopped a trim and how, with both numbers (display units), e.g.
     'rudder needs 62.02 deg, beyond its max of 30 deg'.
 
@@ -62,15 +62,15 @@ def limit_phrase(name: str, side: int, value: float, bound: float, *, converged:
     the equations or the tables are not trusted beyond it.  Newton stops an iterate past
     ``min(bound + excursion band, hard)``, so a stopped value inside X is past the hard stop.
     """
-    v, unit = display_value(name, value)
-    b, _ = display_value(name, bound)
+    v, unit = display_value(name, value, si_unit)
+    b, _ = display_value(name, bound, si_unit)
     word = "max" if side > 0 else "min"
     beyond = value > bound if side > 0 else value < bound
     on_edge = abs(value - bound) <= 1e-9 * max(1.0, abs(bound))
     if on_edge:
         return f"{name} is at its {word} of {b:.4g}{unit}, the edge of the region: attainable means strictly inside"
     if hard is not None and not beyond and (value > hard if side > 0 else value < hard):
-        h, _ = display_value(name, hard)
+        h, _ = display_value(name, hard, si_unit)
         return (f"{name} reached {v:.4g}{unit}, past {h:.4g}{unit}, where the solver stops following {name} "
                 f"(its {word} in the data is {b:.4g}{unit}): no trim found")
     if converged is False and beyond:
@@ -83,7 +83,7 @@ def limit_phrase(name: str, side: int, value: float, bound: float, *, converged:
 
 def describe(names: tuple[str, ...], status: int, limit: int, side: int, value: float,
              stability: int = StabilityClass.NOT_CLASSIFIED, *, bound: float | None = None,
-             converged: bool | None = None, hard: float | None = None) -> str:
+             converged: bool | None = None, hard: float | None = None, si_unit: str | None = None) -> str:
     """One line for a point: 'attainable, saddle' or why it is unattainable, e.g.
     'unattainable: control saturated, rudder needs 62.02 deg, beyond its max of 30 deg'.
 
@@ -99,8 +99,8 @@ def describe(names: tuple[str, ...], status: int, limit: int, side: int, value: 
     if st.has_limit and limit >= 0:
         if bound is not None and np.isfinite(bound):
             return f"unattainable: {st.label}, " + limit_phrase(names[limit], side, value, bound, converged=converged,
-                                                                   hard=hard)
-        shown, unit = display_value(names[limit], value)
+                                                                   hard=hard, si_unit=si_unit)
+        shown, unit = display_value(names[limit], value, si_unit)
         return (f"unattainable: {st.label}, {names[limit]} beyond its {'max' if side > 0 else 'min'} "
                 f"({shown:.4g}{unit})")
     return f"unattainable: {st.label}"

@@ -110,6 +110,8 @@ class TrimBatch:
             extra = dict(bound=float((bounds if bounds.ndim == 1 else bounds[i])[k]),
                          converged=bool(self.converged[i]),
                          hard=_finite((self.problem.hard_upper if side > 0 else self.problem.hard_lower)[k]))
+        if self.problem is not None and k >= 0:
+            extra["si_unit"] = self.problem.aircraft.units_of([names[k]])[0]   # a normalised surface: no degrees
         return describe(names, int(self.status[i]), k, side, float(self.limit_value[i]), int(self.stability[i]),
                         **extra)
 
@@ -188,6 +190,8 @@ class TrimProblem:
     """
 
     points: int | None = None   # over several flight conditions: how many (one per point)
+    glide = False               # a thrustless aircraft's full system: throttle held, gamma free
+    free: tuple[str, ...] = ()
 
     def __init__(self, aircraft: Aircraft, condition: FlightCondition, system: System | str,
                  constraint_names: tuple[str, ...] | list[str]):
@@ -281,10 +285,13 @@ class TrimProblem:
         zz = np.repeat(z[:, None, :], k + 1, axis=1)
         idx = np.arange(k)
         zz[:, idx + 1, idx] += h
-        # theta's and phi's rows have the point's build-up inputs: their loads are copied (engine/blocks.py)
-        free = [0] + [j + 1 for j, s in enumerate(self.system.states) if s not in LOADS_STATES]
-        R = self.at(np.repeat(np.arange(N), k + 1)).residual(zz.reshape(N * (k + 1), k), np.repeat(y, k + 1, axis=0),
-                                                             (k + 1, [free])).reshape(N, k + 1, k)
+        rows = self.at(np.repeat(np.arange(N), k + 1))
+        args = (zz.reshape(N * (k + 1), k), np.repeat(y, k + 1, axis=0))
+        if isinstance(rows.dyn, Dynamics) and type(self).residual is TrimProblem.residual:
+            # theta's and phi's rows have the point's build-up inputs: their loads are copied (engine/blocks.py)
+            free = [0] + [j + 1 for j, s in enumerate(self.system.states) if s not in LOADS_STATES]
+            args += ((k + 1, [free]),)
+        R = rows.residual(*args).reshape(N, k + 1, k)
         F = R[:, 0, :]
         J = ((R[:, 1:, :] - F[:, None, :]) / h[:, :, None]).transpose(0, 2, 1)
         return F, J

@@ -40,15 +40,17 @@ _DISPLAY = {"rad": (1.0 / DEG, " deg"), "rad/s": (1.0 / DEG, " deg/s"), "m/s": (
             "1": (1.0, "")}
 
 
-def display_value(name: str, value: float) -> tuple[float, str]:
-    """A value of the named state/control/parameter in display units (degrees, deg/s)."""
+def display_value(name: str, value: float, unit: str | None = None) -> tuple[float, str]:
+    """A value of the named state/control/parameter in display units (degrees, deg/s).  ``unit``:
+    its SI unit when it is not the name's usual one (a control given as a normalised position,
+    "1": ``Aircraft.control_unit``)."""
     from .equations import UNITS
 
-    factor, unit = _DISPLAY[UNITS.get(name, "1")]
-    return value * factor, unit
+    factor, shown = _DISPLAY[unit if unit is not None else UNITS.get(name, "1")]
+    return value * factor, shown
 
 
-def display_unit(name: str) -> str:
+def display_unit(name: str, unit: str | None = None) -> str:
     from .equations import UNITS
 
-    return _DISPLAY[UNITS.get(name, "1")][1].strip()
+    return _DISPLAY[unit if unit is not None else UNITS.get(name, "1")][1].strip()

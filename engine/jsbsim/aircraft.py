@@ -277,6 +277,7 @@ def load_jsbsim(spec: str, interpolation: str = "linear"):
         rate_max=RATE_MAX,
         model=JSBSimBuildup(m),
         interpolation=interpolation,
+        normalised_controls=tuple(m.bindings.side.get("normalised", ())),
     )
     _CACHE[(spec, fp, interpolation)] = ac
     return ac
