@@ -130,6 +130,12 @@ def _c172p() -> list[Preset]:
                            axes=(AxisSpec("V", 40 * kt, 140 * kt, N), _ax("gamma", -10.0, 10.0)),
                            fixed=(("beta", 0.0), ("turn_rate", 0.0)), altitude=h, mach=mach_100,
                            atmosphere="jsbsim", title="JSBSim c172p: V x gamma, level wings, 5,000 ft")),
+        Preset("jsbsim-c172p-vg-flaps20", "", "JSBSim c172p, flaps 20 deg: V x gamma, 5,000 ft (a configuration "
+               "parameter: compare jsbsim-c172p-vg)",
+               SectionSpec(aircraft="jsbsim:c172p", system="full", constraints=("V", "turn_rate", "gamma", "beta"),
+                           axes=(AxisSpec("V", 40 * kt, 140 * kt, N), _ax("gamma", -10.0, 10.0)),
+                           fixed=(("beta", 0.0), ("flaps", 20 * DEG), ("turn_rate", 0.0)), altitude=h, mach=mach_100,
+                           atmosphere="jsbsim", title="JSBSim c172p, flaps 20 deg: V x gamma, level wings, 5,000 ft")),
         Preset("jsbsim-c172p-ab", "", "JSBSim c172p: alpha x beta at Omega_V = 0, 100 kt, 5,000 ft",
                SectionSpec(aircraft="jsbsim:c172p", system="reduced", constraints=RED,
                            axes=(_ax("alpha", -4.9, 19.9), _ax("beta", -19.9, 19.9)), fixed=(("omega_v", 0.0),),
