@@ -2,6 +2,7 @@
 screenshot gallery page inline. They sit next to the source, as `data/` does (README, layout)."""
 from __future__ import annotations
 
+import re
 from functools import lru_cache
 from pathlib import Path
 
@@ -11,14 +12,8 @@ STATIC_DIR = Path(__file__).resolve().parent.parent / "static"
 @lru_cache(maxsize=None)
 def stylesheet(name: str) -> str:
     """The text of `static/<name>.css`, comments and blank lines dropped."""
-    text = (STATIC_DIR / f"{name}.css").read_text(encoding="utf-8")
-    out, rest = [], text
-    while "/*" in rest:  # drop comments
-        head, _, tail = rest.partition("/*")
-        out.append(head)
-        rest = tail.partition("*/")[2]
-    out.append(rest)
-    return " ".join(line.strip() for line in "".join(out).splitlines() if line.strip())
+    text = re.sub(r"/\*.*?\*/", "", (STATIC_DIR / f"{name}.css").read_text(encoding="utf-8"), flags=re.S)
+    return " ".join(line.strip() for line in text.splitlines() if line.strip())
 
 
 def style_tag(name: str) -> str:
