@@ -291,9 +291,12 @@ def cmd_aircraft(args) -> int:
         for cname, ch in read_choices(ac.path).items():
             opts = ", ".join(f"{o}{' (default)' if o == ch['default'] else ''}" for o in ch["options"])
             print(f"{'':<10} --choice {cname}=  {ch.get('label', '')}: {opts}")
+    from .cache import default_cache_dir
     from .jsbsim.listing import support_status
 
-    rows = support_status()
+    # the support status comes from the cache's listing, where it still matches the model files and
+    # this aeset (engine/jsbsim/listing.py); only a model new or changed since is built to learn it
+    rows = support_status(None if args.no_cache else (args.cache or default_cache_dir()))
     print(f"\nJSBSim models (--aircraft jsbsim:NAME, or jsbsim:PATH.xml for your own), "
           f"{sum(ok for _, ok, _ in rows)} of {len(rows)} supported:")
     for name, ok, text in rows:
@@ -358,6 +361,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.set_defaults(func=cmd_presets)
     p = sub.add_parser("aircraft", help="list the aircraft")
     p.add_argument("--data", action="append", type=Path, default=[])
+    p.add_argument("--cache", type=Path, help="cache folder holding the JSBSim models' support listing "
+                   "(default $AESET_CACHE or ~/.cache/aeset)")
+    p.add_argument("--no-cache", action="store_true", help="build every JSBSim model to list its support")
     p.set_defaults(func=cmd_aircraft)
     # every argument after `shot` goes to the aeset-shot command (its -h too)
     p = sub.add_parser("shot", help="render a view of the explorer to PNG (runs aeset-shot)", add_help=False,

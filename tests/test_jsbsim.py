@@ -205,3 +205,21 @@ def test_glider_descends_steadily_with_its_airbrake_as_throttle():
     assert r.status == "attainable" and 0.0 < r.controls["throttle"] < 1.0
     assert at(-1.0).status == "control_saturated" and at(-1.0).controls["throttle"] < 0.0
     assert at(-10.0).status == "control_saturated" and at(-10.0).controls["throttle"] > 1.0
+
+
+def test_aeset_aircraft_lists_the_models_from_the_cache(tmp_path, monkeypatch, capsys):
+    """Seen: ``aeset aircraft`` built every shipped model (~35) at every call to say which are
+    supported, although the explorer keeps that listing in its cache.  A second call in a new
+    process (nothing in memory) with the listing in its cache builds none and prints the same."""
+    from aeset.engine.cli import main
+    from aeset.engine.jsbsim import listing
+
+    assert main(["aircraft", "--cache", str(tmp_path)]) == 0  # builds what this process has not yet
+    first = capsys.readouterr().out
+    assert (tmp_path / listing.FILE).is_file()
+    monkeypatch.setattr(listing, "_MEMORY", {})  # a new process: nothing built in memory
+    before = listing.builds
+    assert main(["aircraft", "--cache", str(tmp_path)]) == 0
+    assert listing.builds == before, "models built although the cache lists them"
+    assert capsys.readouterr().out == first
+    assert f"of {len(shipped_models())} supported" in first

@@ -69,7 +69,7 @@ codes = [
     main(["line", "--aircraft", "f16-sl", "--system", "reduced", "--axis", "omega_v=0:100:6",
           "--set", "alpha=10", "--set", "beta=0", "--quiet", "--no-cache", "--json"]),
     main(["info", out + "/s.h5", "--json"]),
-    main(["presets"]), main(["aircraft"]),
+    main(["presets"]), main(["aircraft", "--cache", out]),
     main(["trim", "--aircraft", "nope", "--system", "reduced"]),
 ]
 mods = sorted(m for m in sys.modules if m.split(".")[0] in ("viser", "plotly", "kaleido", "playwright")
