@@ -49,10 +49,16 @@ def test_level_trims_agree_with_jsbsims_trim(name, speeds):
     ac = load_aircraft(f"jsbsim:{name}")
     for kt in speeds:
         c = compare_level_trim(ac, 5000 * FT, kt * 0.514444)
-        assert c["jsbsim"] is not None and c["status"] == "attainable", (kt, c["status"])
-        assert abs(c["d_alpha"]) < 0.05 * DEG, (kt, c["d_alpha"] / DEG)
-        assert abs(c["d_elevator"]) < 0.1 * DEG, (kt, c["d_elevator"] / DEG)
-        assert abs(c["aeset"].controls["throttle"] - c["jsbsim"]["throttle_cmd"]) < 0.01, kt
+        _assert_trims_agree(c, kt, c["aeset"].controls["throttle"] - c["jsbsim"]["throttle_cmd"])
+
+
+def _assert_trims_agree(c, kt, d_throttle):
+    """aeset's and JSBSim's level trims at ``kt`` agree: alpha within 0.05 deg, elevator within
+    0.1 deg, throttle within 0.01 (the issue's tolerances)."""
+    assert c["jsbsim"] is not None and c["status"] == "attainable", (kt, c["status"])
+    assert abs(c["d_alpha"]) < 0.05 * DEG, (kt, c["d_alpha"] / DEG)
+    assert abs(c["d_elevator"]) < 0.1 * DEG, (kt, c["d_elevator"] / DEG)
+    assert abs(d_throttle) < 0.01, kt
 
 
 def _c172p_env(alpha, V, throttle, p=0.0, q=0.0, r=0.0, h=1500.0):
@@ -161,10 +167,7 @@ def test_governed_level_trims_agree_with_jsbsims_trim_at_aesets_blade_angle(name
     ac = load_aircraft(f"jsbsim:{name}")
     for kt in speeds:
         c = compare_governed_trim(ac, 5000 * FT, kt * 0.514444)
-        assert c["jsbsim"] is not None and c["status"] == "attainable", (kt, c["status"])
-        assert abs(c["d_alpha"]) < 0.05 * DEG, (kt, c["d_alpha"] / DEG)
-        assert abs(c["d_elevator"]) < 0.1 * DEG, (kt, c["d_elevator"] / DEG)
-        assert abs(c["d_throttle"]) < 0.01, kt
+        _assert_trims_agree(c, kt, c["d_throttle"])
         assert c["rpm"][0] == pytest.approx(c["rpm"][1], rel=1e-3)
 
 
