@@ -44,6 +44,7 @@ from .status import ATTAINABLE
 from .trim import TrimOptions, TrimProblem, empty_linearization, fill_linearization, linearize
 from .units import display_value
 from .validity import check_grid_size, check_spans
+from .warm import drag_options, warm_fill
 
 CONDITION_AXES = ("altitude", "mach")
 MAX_POINTS = 200_000
@@ -301,21 +302,20 @@ def compute(spec: SectionSpec, *, aircraft: Aircraft | None = None, extra_dirs=(
     (shape, system) whose solutions seed this one (``aeset.engine.warm``); the result is the set a
     cold compute gives, in a fraction of the time when the two are near.  ``multistart=False`` (warm
     starts only) leaves out the coarse multi-start, which finds islands the seeds do not reach: the
-    explorer's live drag uses it between the steps and computes the exact set on release, and with
-    ``point_analysis=False``: A, eigenvalues and classes only, no B, eigenvectors, mode names,
-    levels or breakpoint flags (``attrs["point_analysis"]`` 0)."""
+    explorer's live drag uses it between the steps, with looser Newton tolerances
+    (``warm.drag_options``), and computes the exact set on release; with ``point_analysis=False``:
+    A, eigenvalues and classes only, no B, eigenvectors, mode names, levels or breakpoint flags
+    (``attrs["point_analysis"]`` 0)."""
     t0 = time.perf_counter()
     ac = aircraft if aircraft is not None else resolve_aircraft(spec, extra_dirs)
     validate_spec(spec, ac)
     grid = Grid(spec, ac)
     st = State(grid.P, grid.k)
     prog = Progress(progress, cancel, grid.P)
-    options = spec.options
+    options = spec.options if warm_start is None or multistart else drag_options(spec.options)
     alternates: list = []
     prog(0, "start")
     if warm_start is not None:
-        from .warm import warm_fill
-
         moved = warm_fill(grid, st, warm_start, options, prog, alternates, flood,
                           coarse_points(grid.shape) if multistart else np.zeros(0, dtype=int), step=not multistart)
     elif len(grid.shape) < 3:
@@ -340,6 +340,7 @@ def compute(spec: SectionSpec, *, aircraft: Aircraft | None = None, extra_dirs=(
     if warm_start is not None:
         sec.attrs["warm_start"] = 1
         sec.attrs["warm_branch_points"] = int(moved)
+        sec.attrs["options"] = options.as_dict()  # a drag step's are looser (``warm.drag_options``)
     if boundaries and len(grid.shape) >= 2:
         from .curves import add_boundaries
 

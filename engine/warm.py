@@ -22,12 +22,22 @@ measures the label agreement over Mach and x_cg sweeps, ``tests/test_live.py`` a
 """
 from __future__ import annotations
 
+from dataclasses import replace
+
 import numpy as np
 
 from .errors import SpecError
 from .status import Status
 
 ATTAINABLE = Status.ATTAINABLE
+# a drag step's Newton tolerances (steps relative to the ranges, residual): its classes need far
+# less than the exact step's 1e-10 and 1e-9, which the exact step then reaches in one or two steps
+DRAG_TOL = 1e-6
+
+
+def drag_options(options):
+    """The Newton options of a drag step (``compute(..., multistart=False)``): ``DRAG_TOL`` at least."""
+    return replace(options, step_tol=max(options.step_tol, DRAG_TOL), residual_tol=max(options.residual_tol, DRAG_TOL))
 
 
 def check_compatible(grid, warm) -> None:
