@@ -11,9 +11,10 @@ and each fixed maneuver parameter.  Dragging one:
   (``compute(..., warm_start=shown, multistart=False, boundaries=False)``), applied through the
   state chain (``Chain.step_section``: a new generation, the clicked point kept) and drawn in
   place (``View.update_markers``: markers keep their positions and change class);
-- once no newer target has come for ``REST`` seconds since the last (the user let go, or
-  paused: viser sends a dragged slider's value at most every 50 ms), the exact section at the
-  target follows: from the memory or disk cache, else computed with the coarse multi-start and
+- once no newer target has come for a rest since the last (``rest_after``: the user let go,
+  or paused; viser sends a dragged slider's value at most every 50 ms, and a loaded browser
+  less often, so the rest is ``RHYTHM`` times the drag's usual gap between two messages, at
+  least ``REST``), the exact section at the target follows: from the memory or disk cache, else computed with the coarse multi-start and
   boundary curves (the cold compute's set, ``aeset.engine.warm``), shown, and stored in the
   cache.  A new target cancels it.
 
@@ -26,6 +27,7 @@ import logging
 import math
 import threading
 import time
+from collections import deque
 from dataclasses import dataclass, replace
 
 from aeset.engine.compute import SectionSpec
@@ -35,9 +37,26 @@ from .form import DEFAULT_RANGES, factor
 
 log = logging.getLogger("aeset.app")
 FOLDER_ORDER = 25  # after View, before Line
-# the exact step waits this long after the last slider message for a newer one: longer than the
-# browser's 50 ms throttle of a dragged slider, so that a drag's own pace never starts it
+# the exact step waits at least this long after the last slider message for a newer one: longer
+# than the browser's 50 ms throttle of a dragged slider, so that a drag's own pace never starts it
 REST = 0.06
+RHYTHM = 1.5    # a rest: this many times the drag's usual gap between two messages ...
+REST_MAX = 0.5  # ... but never longer than this
+DRAG_GAP = 1.0  # a longer gap than this between two messages starts a new drag
+GAPS_KEPT = 8   # the drag's gaps its usual gap is judged on (the last ones)
+
+
+def rest_after(gaps) -> float:
+    """How long after a slider's last message its drag counts as resting, given the drag's recent
+    gaps between messages (s): ``RHYTHM`` times their 75th percentile, at most ``REST_MAX``, at
+    least ``REST`` (``REST`` for a drag's first message).  A loaded browser sends a dragged
+    slider's value less often than its 50 ms throttle allows; a fixed rest then took the drag's
+    own pace for a rest and started exact sections in the middle of it."""
+    gaps = sorted(g for g in gaps if 0.0 <= g <= DRAG_GAP)
+    if not gaps:
+        return REST
+    usual = gaps[min(len(gaps) - 1, (3 * len(gaps)) // 4)]
+    return max(REST, min(REST_MAX, RHYTHM * usual))
 
 
 @dataclass(frozen=True)
@@ -132,12 +151,21 @@ class LiveWorker:
         self.steps = self.finals = 0  # steps and final steps run (tests, bench)
         self.idle = threading.Event()
         self.idle.set()
-        self._stamp = 0.0  # time.monotonic() of the last request
+        self._stamp = -math.inf  # time.monotonic() of the last request
+        self.gaps: deque = deque(maxlen=GAPS_KEPT)  # the current drag's last gaps between requests (s)
+        self.stamps: deque = deque(maxlen=10_000)  # the requests''s time.monotonic() (bench/app_live.py)
 
     def request(self, target) -> None:
         with self._cond:
             self._pending = target
-            self._stamp = time.monotonic()
+            now = time.monotonic()
+            gap = now - self._stamp
+            if gap > DRAG_GAP:
+                self.gaps.clear()  # a new drag: its own pace
+            else:
+                self.gaps.append(gap)
+            self._stamp = now
+            self.stamps.append(now)
             self.cancel_final.set()
             self.idle.clear()
             if not self._started:
@@ -161,15 +189,15 @@ class LiveWorker:
     def wait_idle(self, timeout: float = 30.0) -> bool:
         return self.idle.wait(timeout)
 
-    def _take(self, block: bool, rest: float = 0.0):
-        """The pending target (None if none): waiting for one (``block``), or up to ``rest``
-        seconds after the last request for a newer one."""
+    def _take(self, block: bool, rest: bool = False):
+        """The pending target (None if none): waiting for one (``block``), or (``rest``) until
+        the drag has rested since the last request (``rest_after``) for a newer one."""
         with self._cond:
             while block and self._pending is None and not self._closed:
                 self.idle.set()
                 self._cond.wait()
             while rest and self._pending is None and not self._closed:
-                left = self._stamp + rest - time.monotonic()
+                left = self._stamp + rest_after(self.gaps) - time.monotonic()
                 if left <= 0:
                     break
                 self._cond.wait(left)
@@ -187,7 +215,7 @@ class LiveWorker:
                 return
             while target is not None:
                 self._safe(target, False)
-                newer = self._take(block=False, rest=REST)
+                newer = self._take(block=False, rest=True)
                 if newer is None and not self._closed:
                     self._safe(target, True)
                     newer = self._take(block=False)
@@ -240,4 +268,4 @@ class LivePanel:
                                "<small>Live sliders need a 2-D section computed from a spec.</small>")
 
 
-__all__ = ["Control", "LivePanel", "LiveWorker", "controls", "describe", "live_spec"]
+__all__ = ["Control", "LivePanel", "LiveWorker", "controls", "describe", "live_spec", "rest_after"]

@@ -22,15 +22,22 @@ def _fmt_row(name: str, value: float) -> str:
 
 
 def alternates_html(section: Section, index) -> str:
-    """The other equilibria found at a grid point (multi-start): each one's class, trim and
-    eigenvalues; '' if none.  The grid keeps the one continuation reached."""
+    """The other equilibria found at a grid point: each one's class, trim and eigenvalues, and
+    where it came from; '' if none.  The grid keeps the one continuation reached: over the grid,
+    or (a warm-started section, ``engine/warm.py``) from the section it was started from, whose
+    solution then stays on the grid unless it jumped away from all its neighbours' (an
+    alternate with ``"source": "warm"``)."""
     idx = tuple(int(i) for i in index)
     alts = [a for a in section.alternates if tuple(int(v) for v in a["index"]) == idx]
     if not alts:
         return ""
+    shown = ("continued from the section it was warm-started from" if section.attrs.get("warm_start")
+             else "reached by continuation")
     out = [f"<div style='font-size:12px;margin-top:4px'><b>{len(alts)} other equilibri"
-           f"{'um' if len(alts) == 1 else 'a'} here</b> (the grid shows the one reached by continuation)</div>"]
+           f"{'um' if len(alts) == 1 else 'a'} here</b> (the grid shows the one {shown})</div>"]
     for n, a in enumerate(alts, start=1):
+        origin = ("the warm start's: the grid took its neighbours' branch" if a.get("source") == "warm"
+                  else "from the multi-start")
         cls = StabilityClass(int(a["stability"]))
         st = CLASS_STYLE.get(cls.key)
         glyph = st.svg(12) if st is not None else ""
@@ -42,7 +49,7 @@ def alternates_html(section: Section, index) -> str:
                         + (f" &plusmn; {abs(m['eigenvalue'].imag):.4g}j" if m["kind"] == "oscillatory" else "")
                         + f"</td><td>{m['natural_frequency']:.4g}</td><td>{m['damping_ratio']:.3g}</td></tr>"
                         for m in mode_table(ev)) if ev.size else ""
-        out.append(f"<div style='font-size:12px'>{n}. {glyph} {html.escape(cls.label)}</div>"
+        out.append(f"<div style='font-size:12px'>{n}. {glyph} {html.escape(cls.label)} <small>({origin})</small></div>"
                    f"<table class='ae'><tr><th>trim</th><th>value</th><th></th></tr>{rows}</table>"
                    + (f"<table class='ae'><tr><th>eigenvalue (1/s)</th><th>&omega;n (rad/s)</th><th>&zeta;</th></tr>"
                       f"{modes}</table>" if modes else ""))

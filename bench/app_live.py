@@ -15,7 +15,10 @@ It prints, per drag and over all: updates per second during the drag (live frame
 mouse down and up per second), the latency from the slider event that set a value to the
 frame showing its section (median, p90), release (mouse up) -> the frame of the exact
 section at the final value, and release -> the frame with its boundary curves; the server's
-errors (none expected); the time and the load average at the start and the end.  Aims (issue 18): >= 10
+errors (none expected); the gaps between the slider messages as the server got them (a loaded
+browser sends them less often than viser's 50 ms throttle allows); the time and the load
+average at the start and the end.  A median over the drags leaves out those without the frame
+(a drag whose exact section never came) and says how many.  Aims (issue 18): >= 10
 updates/s, <= 150 ms release -> final frame.  The last line is JSON.
 
     .venv/bin/python bench/app_live.py [--drags 4] [--steps 40]
@@ -119,6 +122,12 @@ def analyse(rec, n_before):
     return out
 
 
+def _median(xs):
+    """(median of the finite values, how many, how many were NaN: a drag without that frame)."""
+    ok = [x for x in xs if x == x]
+    return (statistics.median(ok) if ok else float("nan")), len(ok), len(xs) - len(ok)
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser()
     ap.add_argument("--drags", type=int, default=4)
@@ -158,7 +167,10 @@ def main(argv=None) -> int:
         rows = analyse(rec, clicks_before)
         session_error = s.message if s.error else ""
         steps, finals = s.live_worker.steps, s.live_worker.finals
+        stamps = s.live_worker.stamps
         tab.close()
+    gap_ms = sorted(1e3 * (b - a) for a, b in zip(stamps, stamps[1:]) if b - a < 1.0)  # within drags
+    gaps = (statistics.median(gap_ms) if gap_ms else float("nan"), pct(gap_ms, 0.9))
     print(f"40 x 40 reduced f16-sl, {args.slider} slider {lo:g}..{hi:g}; {args.drags} drags of {args.steps} moves every "
           f"{args.pause * 1e3:.0f} ms; load average {load:.2f} on {os.cpu_count()} cores")
     print(f"{time.strftime('%Y-%m-%d %H:%M:%S UTC', time.gmtime())}; load average now "
@@ -170,20 +182,21 @@ def main(argv=None) -> int:
               f"{r['latency_median_ms']:15.0f} {r['latency_p90_ms']:15.0f} {r['final_value']:11.4g} "
               f"{r['release_to_final_ms']:18.0f} {r['release_to_curves_ms']:19.0f}")
     rate = sum(r["updates"] for r in rows) / sum(r["seconds"] for r in rows)
-    rel = [r["release_to_final_ms"] for r in rows]
-    rel_curves = [r["release_to_curves_ms"] for r in rows]
-    lat = [r["latency_median_ms"] for r in rows]
+    rel, rel_curves, lat = (_median([r[k] for r in rows]) for k in
+                            ("release_to_final_ms", "release_to_curves_ms", "latency_median_ms"))
     print(f"updates/s {rate:.1f} (aim >= {AIM_RATE:g}, ratio {rate / AIM_RATE:.2f}); release -> final frame median "
-          f"{statistics.median(rel):.0f} ms (aim <= {AIM_RELEASE * 1e3:.0f}, ratio {statistics.median(rel) / 1e3 / AIM_RELEASE:.2f}); "
-          f"release -> curves median {statistics.median(rel_curves):.0f} ms; "
-          f"slider -> frame median {statistics.median(lat):.0f} ms; server steps {steps}, exact {finals}; "
+          f"{rel[0]:.0f} ms over {rel[1]} drags, {rel[2]} without one (aim <= {AIM_RELEASE * 1e3:.0f}, ratio "
+          f"{rel[0] / 1e3 / AIM_RELEASE:.2f}); release -> curves median {rel_curves[0]:.0f} ms ({rel_curves[2]} without); "
+          f"slider -> frame median {lat[0]:.0f} ms; server steps {steps}, exact {finals}; "
+          f"gaps between slider messages at the server median {gaps[0]:.0f} ms, p90 {gaps[1]:.0f} ms; "
           f"server errors {len(errors.records) + bool(session_error)}")
     for e in errors.records[:5]:
         print("server error:", e.splitlines()[0])
     if session_error:
         print("session error:", session_error)
-    print(json.dumps({"drags": rows, "updates_per_s": round(rate, 2), "release_to_final_ms_median": round(statistics.median(rel), 1),
-                      "release_to_curves_ms_median": round(statistics.median(rel_curves), 1),
+    print(json.dumps({"drags": rows, "updates_per_s": round(rate, 2), "release_to_final_ms_median": round(rel[0], 1),
+                      "drags_without_final": rel[2], "release_to_curves_ms_median": round(rel_curves[0], 1),
+                      "message_gap_ms_median": round(gaps[0], 1), "message_gap_ms_p90": round(gaps[1], 1),
                       "server_errors": len(errors.records) + bool(session_error), "live_steps": steps, "exact_steps": finals}))
     return 0
 

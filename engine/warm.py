@@ -11,11 +11,20 @@ Algorithm (``warm_fill``):
    converged neighbours (``flood.flood``, all axes), then points no flood reached get a
    default-guess trim (so each has a reason), as a cold compute does.
 3. Islands and other branches: the cold compute's coarse multi-start (a bounded number of
-   iterations from default guesses) runs too.  New islands are flooded from it.  Where it or the
-   continuation disagrees with a warm-seeded solution, the warm start has followed a branch the
-   cold start would not (typically past a fold): the point keeps the continuation's solution, as
-   a cold compute would, the warm one is kept in ``Section.alternates`` (``"source": "warm"``), and
-   the point is counted in ``attrs["warm_branch_points"]``.
+   iterations from default guesses) runs too.  New islands are flooded from it.  Where it finds
+   another attainable equilibrium at a coarse point than the one stored there, the stored one
+   (the warm seed's, continued from the warm section) stays on the grid and the multi-start's is
+   kept in ``Section.alternates``, as a cold compute keeps its flood's one and lists the
+   multi-start's (``tests/test_alternates.py``: seeded past the F/A-18's lift peak, the grid
+   holds the post-stall trims, the alternates the pre-stall ones).  Only a warm-seeded point
+   whose solution jumps from all its converged face neighbours' (by more than 0.2 of a range:
+   its seed alone crossed to another branch, typically at a fold) is re-solved from a neighbour,
+   as the cold compute's flood would reach it; if that gives another equilibrium, the grid takes
+   it and the warm one becomes the alternate (``"source": "warm"``).  Those points are counted
+   in ``attrs["warm_branch_points"]``.
+
+A drag step (``step``, ``compute(..., multistart=False)``) leaves out 3 and solves to the looser
+``DRAG_TOL``; the explorer follows it with the exact step on release.
 
 Warm and cold results are the same set to within the multi-start's reach: ``bench/live.py``
 measures the label agreement over Mach and x_cg sweeps, ``tests/test_live.py`` asserts it.

@@ -108,3 +108,21 @@ def test_alternates_survive_the_file_and_mark_their_points(case, tmp_path):
     marks = scene.alternate_points(back, lay)
     idx = np.array([a["index"] for a in back.alternates])
     np.testing.assert_allclose(np.sort(marks, axis=0), np.sort(lay.positions(idx[:, 0], idx[:, 1], 0), axis=0))
+
+
+def test_the_warm_seeded_branch_stays_on_the_grid_and_the_panel_says_so(case):
+    """engine/warm.py: where the multi-start finds another equilibrium than the warm seed's, the
+    seeded one (past the lift peak, continued from the post-stall warm section) stays on the
+    grid and the multi-start's (before the peak) is the alternate; no point was re-solved from
+    its neighbours.  The point panel names where each one came from."""
+    from aeset.app.reasons import alternates_html
+
+    sec = case[0]
+    alpha = sec.states.index("alpha")
+    assert sec.attrs["warm_start"] == 1 and sec.attrs["warm_branch_points"] == 0
+    for a in sec.alternates:
+        idx = tuple(a["index"])
+        assert "source" not in a  # the multi-start's, not a replaced warm solution
+        assert a["x"][alpha] < 45 * DEG < sec["x"][idx][alpha]
+        html = alternates_html(sec, idx)
+        assert "continued from the section it was warm-started from" in html and "from the multi-start" in html

@@ -14,7 +14,8 @@ import pytest
 
 from aeset.app import figures, live_figures
 from aeset.app.chain import Chain
-from aeset.app.live import LiveWorker, controls, live_spec
+from aeset.app import live
+from aeset.app.live import LiveWorker, controls, live_spec, rest_after
 from aeset.app.serve import DEFAULT_SPEC, Explorer
 from aeset.app.wsclient import ViserClient
 from aeset.engine.compute import AxisSpec, compute, resolve_aircraft
@@ -141,6 +142,37 @@ def test_the_exact_step_waits_for_the_slider_to_rest(monkeypatch):
     assert w.wait_idle(20)
     w.close()
     assert seen == [(1, False), (2, False), (2, True)], seen
+
+
+def test_a_rest_is_longer_than_the_drags_own_pace():
+    """The rest that starts the exact step follows the pace of the drag's messages (1.5 x the
+    usual gap between them), within REST .. REST_MAX; a drag's first message (no gap yet) and
+    gaps longer than a drag's (a new drag) leave REST."""
+    assert rest_after([]) == live.REST
+    assert rest_after([5.0]) == live.REST  # a gap of seconds: the previous drag's last message
+    assert rest_after([0.02] * 8) == live.REST  # a fast pace: never below REST
+    assert rest_after([0.2] * 8) == pytest.approx(live.RHYTHM * 0.2, rel=1e-12)
+    assert rest_after([0.9] * 8) == live.REST_MAX
+    # the usual gap is the 75th percentile: one long gap among short ones does not set it
+    assert rest_after([0.1] * 7 + [0.9]) == pytest.approx(live.RHYTHM * 0.1, rel=1e-12)
+
+
+def test_a_slow_drag_starts_no_exact_step_before_it_ends(monkeypatch):
+    """Messages 0.2 s apart (a loaded browser's pace, well above the 60 ms REST): only the first
+    (nothing to judge a pace on yet) and the last value get an exact step.  With a fixed 60 ms
+    rest every value got one.  RHYTHM 5 (a rest of 1 s here) keeps the test clear of a loaded
+    machine's sleep jitter."""
+    monkeypatch.setattr(live, "RHYTHM", 5.0)
+    monkeypatch.setattr(live, "REST_MAX", 5.0)
+    seen = []
+    w = LiveWorker(lambda target, final: seen.append((target, final)), "test")
+    for v in range(1, 8):
+        w.request(v)
+        time.sleep(0.2)
+    assert w.wait_idle(20)
+    w.close()
+    assert [t for t, final in seen if final] == [1, 7], seen
+    assert [t for t, final in seen if not final] == list(range(1, 8)), seen
 
 
 def _free_port():
