@@ -167,7 +167,7 @@ def main(argv=None) -> int:
         rows = analyse(rec, clicks_before)
         session_error = s.message if s.error else ""
         steps, finals = s.live_worker.steps, s.live_worker.finals
-        stamps = s.live_worker.stamps
+        stamps = list(s.live_worker.stamps)
         tab.close()
     gap_ms = sorted(1e3 * (b - a) for a, b in zip(stamps, stamps[1:]) if b - a < 1.0)  # within drags
     gaps = (statistics.median(gap_ms) if gap_ms else float("nan"), pct(gap_ms, 0.9))
