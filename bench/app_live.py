@@ -110,15 +110,18 @@ def analyse(rec, n_before):
             first = [s["t"] for s in slider if abs(s["value"] - f["value"]) < 1e-9 and t_down - 50 <= s["t"] <= f["dom"]]
             if first:
                 lat.append(f["frame"] - first[0])
-        final_value = [s["value"] for s in slider if s["t"] <= t_up + 100][-1]
+        settled = [s for s in slider if s["t"] <= t_up + 100][-1]  # the value the thumb ended on
+        final_value = settled["value"]
+        # the exact section at that value, shown after the thumb got there: a slow mouse-up can come
+        # after it (release -> final is then 0: the final frame was on screen when the user let go)
         exact, curves = ([f for f in rec["frames"] if f["kind"] == kind and abs(f["value"] - final_value) < 1e-9
-                          and f["frame"] >= t_up] for kind in ("exact", "curves"))
+                          and f["frame"] >= settled["t"]] for kind in ("exact", "curves"))
         out.append({"drag": d, "seconds": (t_up - t_down) / 1e3, "updates": len(during),
                     "updates_per_s": len(during) / max((t_up - t_down) / 1e3, 1e-9),
                     "latency_median_ms": statistics.median(lat) if lat else float("nan"),
                     "latency_p90_ms": pct(lat, 0.9), "final_value": final_value,
-                    "release_to_final_ms": (exact[0]["frame"] - t_up) if exact else float("nan"),
-                    "release_to_curves_ms": (curves[0]["frame"] - t_up) if curves else float("nan")})
+                    "release_to_final_ms": max(0.0, exact[0]["frame"] - t_up) if exact else float("nan"),
+                    "release_to_curves_ms": max(0.0, curves[0]["frame"] - t_up) if curves else float("nan")})
     return out
 
 
