@@ -30,7 +30,7 @@ from aeset.engine.errors import AesetError
 from aeset.engine.section import Section, SectionFileError
 from aeset.engine.units import DEG
 
-from . import wire
+from . import viser_hints, wire
 from .atlases import Atlases
 from .session import Session
 from .slots import DEFAULT_CONCURRENT, ComputeSlots
@@ -75,6 +75,7 @@ class Explorer:
         self._connecting: set[int] = set()
         self._trim_timer: threading.Timer | None = None
         self.default_section, self.default_source = self._default_section()
+        viser_hints.install()  # handles share their props class's type hints (app/viser_hints.py)
         self.server = viser.ViserServer(host=host, port=port, label="aeset explorer", verbose=verbose)
         self.server.initial_camera.position = (5.0, -2.0, 11.0)  # see Session._aim_camera
         self.server.initial_camera.look_at = (5.0, 5.0, 0.0)

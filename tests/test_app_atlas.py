@@ -110,3 +110,27 @@ def test_stability_map_is_made_on_export_for_the_atlas_point_shown(tab):
         assert [(t.name, list(t.x), list(t.y)) for t in got.data] == [(t.name, list(t.x), list(t.y)) for t in want.data]
         assert [(t.name, list(t.x)) for t in got.data] != [(t.name, list(t.x)) for t in other.data]
         assert f"mach {mach:.4g}" in got.layout.title.text and "plotly" in data  # the HTML carries that figure
+
+
+def test_scene_handles_of_one_class_share_their_type_hints(explorer):
+    """The explorer makes viser's handles take their props class's type hints from one per-class
+    dictionary (app/viser_hints.py; viser 1.1 evaluated them again for every new handle, the
+    largest cost of an atlas step), and the hints still drive viser's casts of assigned values."""
+    import typing
+
+    scene = explorer.server.scene
+    a = scene.add_point_cloud("/hints/a", points=np.zeros((2, 3)), colors=(255, 0, 0))
+    b = scene.add_point_cloud("/hints/b", points=np.ones((3, 3)), colors=(0, 255, 0))
+    label = scene.add_label("/hints/label", "x")
+    try:
+        assert a._prop_hints is b._prop_hints  # one dictionary for the class (a fresh one per handle before)
+        assert a._prop_hints == typing.get_type_hints(type(a._impl.props))
+        assert label._prop_hints == typing.get_type_hints(type(label._impl.props))
+        assert label._prop_hints is not a._prop_hints
+        a.colors = np.array([[0.5, 1.0, 0.0], [0.0, 0.2, 1.0]])  # floats in [0, 1] -> uint8 by the colors' hint
+        assert a.colors.dtype == np.uint8
+        assert np.array_equal(a.colors, [[127, 255, 0], [0, 51, 255]])
+        assert np.array_equal(b.colors, [0, 255, 0])  # the other handle's props untouched
+    finally:
+        for h in (a, b, label):
+            h.remove()
