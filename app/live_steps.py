@@ -16,6 +16,7 @@ from aeset.engine.aircraft import load_aircraft
 from aeset.engine.compute import Cancelled, SectionSpec, compute, resolve_aircraft
 from aeset.engine.curves import add_boundaries
 from aeset.engine.errors import AesetError, SpecError
+from aeset.engine.warm import point_analysis_data
 
 from . import figures, live_figures
 from .chain import Later
@@ -82,10 +83,10 @@ class LiveSteps:
             if final:
                 sec = app.lookup(spec)
                 hit = sec is not None
-                if sec is None:  # the exact set: multi-start, as a cold compute; the curves follow
+                if sec is None:  # the exact set: multi-start, as a cold compute; point analysis and curves follow
                     ac = resolve_aircraft(spec, loaded=self.live_aircraft)
                     sec = app.limited(lambda: compute(spec, aircraft=ac, warm_start=shown, cancel=cancel,
-                                                      boundaries=False), cancel)
+                                                      boundaries=False, point_analysis=analysis), cancel)
             else:  # a drag step: no multi-start, curves or (unless a level colours the markers) point analysis
                 ac = resolve_aircraft(spec, loaded=self.live_aircraft)
                 sec = app.limited(lambda: compute(spec, aircraft=ac, warm_start=shown, multistart=False,
@@ -106,11 +107,21 @@ class LiveSteps:
             self._live_curves(sec, spec, values, key, needs, cancel)
 
     def _live_curves(self, sec, spec, values, key, needs, cancel) -> None:
-        """After an exact section is shown: its boundary curves, drawn when located (unless a newer
-        target came), then the complete section goes to the caches."""
+        """After an exact section is shown: its point analysis (a clicked point's panel then gets
+        its modes and levels) and its boundary curves, drawn when located (unless a newer target
+        came), then the complete section goes to the caches."""
         app = self.app
         ac = resolve_aircraft(spec, loaded=self.live_aircraft)
         try:
+            if sec.attrs.get("point_analysis", 1) == 0:
+                data = app.limited(lambda: point_analysis_data(sec, spec, ac), cancel)
+                with self.lock:
+                    if cancel.is_set() or not self.chain.current(needs):
+                        return
+                    sec.data.update(data)
+                    del sec.attrs["point_analysis"]
+                    if self.chain.point is not None:
+                        self.click_point(*self.chain.point)  # its modes, flight figures and levels
             app.limited(lambda: add_boundaries(sec, spec, aircraft=ac), cancel)
         except (Cancelled, AesetError):
             return
@@ -124,9 +135,10 @@ class LiveSteps:
         app._remember(spec, done)
         threading.Thread(target=app.cache.store, args=(spec, done), daemon=True).start()
 
-    def _live_point(self, sec, idx) -> None:
-        """The clicked point during a drag: its table and spectrum at the step (the spectrum
-        refilled, ``live_figures``); modes, flight figures and levels wait for the exact section."""
+    def _live_point(self, sec, idx, final: bool = False) -> None:
+        """The clicked point during a drag (or on an exact section not yet complete, ``final``):
+        its table and spectrum at the step (the spectrum refilled, ``live_figures``); modes, flight
+        figures and levels wait for the exact section's point analysis."""
         p = self.panel
         p.h_point.content = figures.point_html(sec, idx)
         attainable = bool(sec.attainable[idx])
@@ -136,7 +148,8 @@ class LiveSteps:
             live_figures.show_spectrum(p.h_spectrum, self._spectrum_base, sec["eigenvalues"][idx],
                                        "Eigenvalues at the point", self.chain.identity("point").label())
         p.h_spectrum.visible = attainable
-        p.h_depth.content = "<small>Modes, flight figures and levels: when you let go.</small>" if attainable else ""
+        later = "being computed" if final else "when you let go"
+        p.h_depth.content = f"<small>Modes, flight figures and levels: {later}.</small>" if attainable else ""
 
     def _show_step(self, sec, spec, values, key, final: bool, hit: bool) -> str:
         """Under the lock: the step's section in the chain, the scene (in place) and the panel."""
@@ -146,10 +159,10 @@ class LiveSteps:
             raise SpecError("a live step must keep the grid")  # cannot happen: the base spec's grid
         self._clear_line_panel()
         point = self.chain.point
-        if point is not None and final:
+        if point is not None and final and sec.attrs.get("point_analysis", 1):
             self.click_point(*point)  # its table, spectrum and depth at the new condition
         elif point is not None:
-            self._live_point(sec, point)
+            self._live_point(sec, point, final)
         self._update_info()
         if final:
             self.chain.put_figure("stability map", self.chain.identity("section"),

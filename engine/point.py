@@ -59,8 +59,14 @@ def section_point(sec, index, *, extra_dirs=()):
     if not bool(sec.attainable[idx]):
         raise SpecError(f"the point is not attainable ({sec.reason(idx)})")
     d = sec.data
-    return (section_problem(sec, idx, extra_dirs=extra_dirs), d["x"][idx], d["u"][idx], d["A"][idx], d["B"][idx],
-            d["eigenvalues"][idx], d["eigenvectors"][idx])
+    problem = section_problem(sec, idx, extra_dirs=extra_dirs)
+    if sec.attrs.get("point_analysis", 1) == 0:  # a live drag step's section: no B, no eigenvectors stored
+        from .linearise import linearize
+
+        A, B = linearize(problem, d["x"][idx][None], d["u"][idx][None])
+        w, v = np.linalg.eig(A[0])
+        return problem, d["x"][idx], d["u"][idx], A[0], B[0], w, v
+    return problem, d["x"][idx], d["u"][idx], d["A"][idx], d["B"][idx], d["eigenvalues"][idx], d["eigenvectors"][idx]
 
 
 def section_report(sec, index, *, category: str = "A", extra_dirs=()) -> dict:

@@ -126,6 +126,28 @@ def warm_fill(grid, st, warm, options, progress, alternates: list, flood, multis
     return moved
 
 
+def point_analysis_data(sec, spec, aircraft) -> dict:
+    """The point analysis a section computed with ``point_analysis=False`` left out, as the data
+    arrays to put in ``sec.data`` (B, eigenvectors, mode names, participation, levels, breakpoint
+    flags, with A, eigenvalues and classes recomputed the same way, so equal); {} if it has it.
+    Then ``del sec.attrs["point_analysis"]``.  The explorer shows an exact live section on its
+    classes first and completes it after (``app/live_steps.py``)."""
+    from .compute import Grid
+    from .linearise import empty_linearization, fill_linearization
+
+    if sec.attrs.get("point_analysis", 1):
+        return {}
+    grid = Grid(spec, aircraft)
+    n, m = grid.system.n, grid.system.m
+    x, u = sec.data["x"].reshape(grid.P, n), sec.data["u"].reshape(grid.P, m)
+    att = np.flatnonzero(np.asarray(sec.data["status"]).reshape(grid.P) == ATTAINABLE)
+    lin = empty_linearization(grid.P, n, m)
+    for g in np.unique(grid.group[att]):
+        i = att[grid.group[att] == g]
+        fill_linearization(lin, i, grid.problems[g], x[i], u[i])
+    return {k: v.reshape(grid.shape + v.shape[1:]) for k, v in lin.items()}
+
+
 def _keep_reasons(grid, st, warm, idx: np.ndarray) -> None:
     """Points of a drag step that nothing reached: the status, limit and residual ``warm`` gave them."""
     if idx.size == 0:

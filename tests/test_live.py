@@ -111,3 +111,43 @@ def test_drag_step_keeps_the_reason_of_points_nothing_reaches():
         np.testing.assert_array_equal(step[k][untouched], prev[k][untouched])
     exact = compute(spec, boundaries=False, warm_start=prev)
     assert np.all(exact["iterations"][untouched] > 0)
+
+
+def test_an_exact_step_on_its_classes_completes_to_the_full_point_analysis():
+    """The explorer shows an exact step computed without the point analysis, then completes it
+    (``warm.point_analysis_data``): the same arrays as the full compute of the same step."""
+    from aeset.engine.compute import resolve_aircraft
+    from aeset.engine.warm import point_analysis_data
+
+    prev = compute(BASE, boundaries=False)
+    spec = replace(BASE, mach=0.41)
+    quick = compute(spec, boundaries=False, warm_start=prev, point_analysis=False)
+    full = compute(spec, boundaries=False, warm_start=prev)
+    att = full.attainable
+    assert np.any(att) and np.array_equal(quick.attainable, att)
+    assert np.all(np.isnan(quick["B"][att])) and np.all(quick["mode_name"][att] == -1)
+    data = point_analysis_data(quick, spec, resolve_aircraft(spec))
+    quick.data.update(data)
+    for k in ("A", "B", "eigenvalues", "eigenvectors", "participation"):
+        np.testing.assert_allclose(quick[k][att], full[k][att], rtol=1e-12, atol=1e-14, err_msg=k)
+    for k in ("stability", "mode_name", "hq_short_period", "hq_dutch_roll", "nonsmooth"):
+        np.testing.assert_array_equal(quick[k], full[k], err_msg=k)
+    assert point_analysis_data(full, spec, resolve_aircraft(spec)) == {}  # nothing left out
+
+
+def test_a_drag_steps_point_is_analysed_on_demand():
+    """``point.section_point`` of a drag step's section (no B, no eigenvectors stored): A and B
+    of the point by central differences, an eigen-decomposition of that A (A v = v w)."""
+    from aeset.engine.point import section_point
+
+    prev = compute(BASE, boundaries=False)
+    spec = replace(BASE, mach=0.41)
+    step = compute(spec, boundaries=False, warm_start=prev, multistart=False, point_analysis=False)
+    exact = compute(spec, boundaries=False, warm_start=prev)
+    idx = tuple(int(v) for v in np.argwhere(step.attainable & exact.attainable)[5])
+    _, x, u, A, B, w, v = section_point(step, idx)
+    assert np.all(np.isfinite(B)) and np.all(np.isfinite(v))
+    np.testing.assert_allclose(A @ v, v * w, atol=1e-9 * np.abs(A).max())
+    # the drag step's trim is the exact one to its looser tolerance (warm.DRAG_TOL)
+    np.testing.assert_allclose(A, exact["A"][idx], rtol=1e-4, atol=1e-6 * np.abs(A).max())
+    np.testing.assert_allclose(B, exact["B"][idx], rtol=1e-4, atol=1e-6 * np.abs(B).max())

@@ -219,6 +219,13 @@ def test_a_drag_updates_the_scene_in_place_and_ends_on_the_exact_section(served)
     assert len(sec.curves) == len(cold.curves) > 0
     # the curves came after the markers, and were drawn; the stability map is made when asked for
     assert s.message.endswith("boundary curves drawn") and len(s.view.boundaries) > 0, s.message
+    # shown on its classes first, then completed: the cold compute's point analysis
+    assert "point_analysis" not in sec.attrs
+    assert np.mean(sec["mode_name"][both] == cold["mode_name"][both]) >= 0.995
+    assert np.mean(sec["hq_short_period"][both] == cold["hq_short_period"][both]) >= 0.995
+    np.testing.assert_allclose(sec["B"][both], cold["B"][both], rtol=1e-5, atol=1e-6 * np.abs(cold["B"][both]).max())
+    if sec.attainable[idx]:  # the clicked point's panel has its modes, not a wait note
+        assert "Modes, flight figures and levels:" not in s.panel.h_depth.content
     fig = s.figure("stability map")
     assert fig is not None and len(fig.data) > 0 and s.figure("stability map") is fig
     assert np.sum(sec["stability"] != sec0["stability"]) > 50  # x_cg 0.35 -> 0.30 does change classes
