@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from . import scene
+from . import canvas, scene
 from .style import marker_mesh
 
 
@@ -143,7 +143,7 @@ def keep_programs(view) -> None:
         return
     view._keeper = view.client.scene.add_mesh_simple(
         "/aeset/keep_program", np.zeros((3, 3), np.float32), np.array([[0, 1, 2]], np.uint32), color=(0, 0, 0),
-        side="double", flat_shading=True, cast_shadow=False, receive_shadow=False)
+        material=canvas.MATERIAL, side="double", flat_shading=True, cast_shadow=False, receive_shadow=False)
 
 
 __all__ = ["update_in_place", "redraw_curves", "refill_layer", "refill", "merged_geometry", "keep_programs"]

@@ -13,7 +13,8 @@ are opaque, with fewer triangles on a dense grid (``scene.Layout.detail``); a st
 than the highlighted one are one point cloud each (a dot per point, narrower than a glyph, its
 class colour washed towards white by the Faint slider) instead of glyph meshes; lines
 have a thickness in screen pixels (world-unit lines get a second, antialiasing pass); the
-surfaces are simplified (``surfaces.cluster``); ``refill_faint`` refills a layer's dots.
+surfaces are simplified (``surfaces.cluster``); ``refill_faint`` refills a layer's dots; the meshes
+use ``canvas.MATERIAL`` and the canvas skips viser's unused background pass (``canvas.configure``).
 
 Camera: the section is framed in the part of the canvas that the panel leaves free (the
 panel floats over the right ``PANEL_PX`` pixels), from the canvas size the browser reports.
@@ -27,8 +28,8 @@ import numpy as np
 
 from aeset.engine.section import Section
 
-from . import live_scene, scene
-from .style import (CURVE_STYLE, FRAME_COLOR, LIMIT_COLORS, LINE_COLOR, SCENE_AMBIENT, UNATTAINABLE, marker_mesh,
+from . import canvas, live_scene, scene
+from .style import (CURVE_STYLE, FRAME_COLOR, LIMIT_COLORS, LINE_COLOR, UNATTAINABLE, marker_mesh,
                     scene_color, scene_mesh_color)
 
 PANEL_PX = 336  # viser's medium control panel (20 em of 16 px) and its margin
@@ -53,14 +54,7 @@ class ViewOptions:
 class View:
     def __init__(self, client):
         self.client = client
-        sc = client.scene
-        sc.set_up_direction("+z")
-        sc.configure_environment_map(hdri=None)
-        # markers are flat shapes lit by one white ambient light (no directional lights: the
-        # same colour from every view); style.scene_color gives the mesh colour that viser's
-        # lighting and tone mapping draw as the legend's colour
-        sc.configure_default_lights(False, cast_shadow=False)
-        sc.add_light_ambient("/ambient", color=(255, 255, 255), intensity=SCENE_AMBIENT)
+        canvas.configure(client)  # lights; the unused background pass hidden
         self.section: Section | None = None
         self.layout: scene.Layout | None = None
         self.layers: list[dict] = []  # per layer: {"classes": [...], "unattainable": h, "boundary": h}
@@ -160,7 +154,7 @@ class View:
             color = CURVE_STYLE[kind][0] if group is None else LIMIT_COLORS.get(group, UNATTAINABLE.color)
             self.boundaries.append(sc.add_mesh_simple(
                 f"/aeset/surfaces/{kind}" + (f"/{group}" if group else ""), v, f, color=scene_mesh_color(color),
-                opacity=SURFACE_OPACITY, side="double", flat_shading=False, cast_shadow=False,
+                opacity=SURFACE_OPACITY, side="double", material=canvas.MATERIAL, flat_shading=False, cast_shadow=False,
                 receive_shadow=False, visible=options.curves))
 
     def update_markers(self, section: Section, title: str | None = None) -> bool:
@@ -182,7 +176,8 @@ class View:
                         h = sc.add_batched_meshes_simple(
                             f"/aeset/L{k}/{variable}/{m.key}", v, f, np.tile([1.0, 0, 0, 0], (n, 1)), m.positions,
                             batched_scales=np.full(n, lay.marker_radius), batched_colors=scene_color(m.color), lod="off",
-                            side="double", cast_shadow=False, receive_shadow=False, flat_shading=True, visible=False)
+                            side="double", cast_shadow=False, receive_shadow=False, flat_shading=True, visible=False,
+                            material=canvas.MATERIAL)
                         hs.append((k, h))
             self.level_handles[variable] = hs
         return self.level_handles[variable]
@@ -197,9 +192,9 @@ class View:
             return sc.add_batched_meshes_simple(
                 name, v, f, np.tile([1.0, 0, 0, 0], (n, 1)), m.positions, batched_scales=np.full(n, r),
                 batched_colors=scene_color(m.color), lod="off", side="double", cast_shadow=False,
-                receive_shadow=False, flat_shading=True)
+                receive_shadow=False, flat_shading=True, material=canvas.MATERIAL)
         verts, faces = live_scene.merged_geometry(m, r)
-        return sc.add_mesh_simple(name, verts, faces, color=scene_mesh_color(m.color),
+        return sc.add_mesh_simple(name, verts, faces, color=scene_mesh_color(m.color), material=canvas.MATERIAL,
                                   side="double", flat_shading=True, cast_shadow=False, receive_shadow=False)
 
     def apply_options(self, options: ViewOptions) -> None:

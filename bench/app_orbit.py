@@ -15,10 +15,18 @@ dots, the tick labels and the title):
   ``draw_last``): the view below with every marker mesh given the glyphs of then (a polygon
   fanned from its centre: a disc 12 triangles, a ring 24, on any grid), a stack's faint dots
   their size of then and the curves through every vertex;
+- 'prev': the explorer's view as it was before its meshes took the toon material and the
+  background quad was hidden (drawn here by ``draw_prev``: the view below, its meshes
+  given the standard material, viser's background-image quad drawn);
 - 'now': the explorer's own view (``app/view.py``): opaque glyph meshes on the highlighted
   layer (convex glyphs fanned from a corner; coarse meshes on a dense grid, ``scene.Layout.detail``),
   one point cloud of washed dots per other layer, lines in screen pixels, the curves and the
-  surfaces simplified and the attainability surface coloured by its limiting variable.
+  surfaces simplified and the attainability surface coloured by its limiting variable; the
+  meshes in the toon material and viser's unused background-image quad not drawn
+  (``app/canvas.py``).
+
+The ways other than 'now' draw the background quad (as the explorer did then) and give
+meshes the standard material.
 
 Each is measured twice: ``render ms``, the median time of one synchronous render of the whole
 scene in the page (three.js ``render`` + a 1-pixel read-back, the camera turned a little
@@ -180,6 +188,41 @@ def raw_curve_segments(sec, lay) -> list:
     return [(k, np.concatenate(v).astype(np.float32)) for k, v in out.items()]
 
 
+# viser's background-image quad: drawn (the ways before 'now') or hidden as the explorer does
+BACKGROUND_JS = """(shown) => { const m = window.__viserMutable, mat = m.backgroundMaterial;
+    if (shown) { Object.defineProperty(mat, 'visible', {value: true, writable: true, configurable: true});
+                 delete mat.__aesetHidden; }
+    else { delete mat.__aesetHidden; (new Function(window.__aeHideJs))(); }
+    m.requestRender(); }"""
+
+
+def background(tab, shown: bool) -> None:
+    from aeset.app.canvas import HIDE_BACKGROUND_JS
+
+    tab.page.evaluate("(js) => { window.__aeHideJs = js; }", HIDE_BACKGROUND_JS)
+    tab.page.evaluate(BACKGROUND_JS, shown)
+
+
+def standard_material(session) -> None:
+    """The view's marker and surface meshes in three.js's standard material (as before the toon)."""
+    view = session.view
+    with session.client.atomic():
+        for d in view.layers:
+            for h in d["classes"]:
+                h.material = "standard"
+        for h in view.boundaries:
+            if hasattr(h, "material"):
+                h.material = "standard"
+
+
+def draw_prev(session, sec, title: str) -> list:
+    """The scene of ``sec`` as the explorer drew it before the toon material (the background
+    quad is drawn by the caller)."""
+    session.show(sec, title)
+    standard_material(session)
+    return []
+
+
 def draw_last(session, sec, title: str) -> list:
     """The scene of ``sec`` as the explorer drew it before the glyphs' levels of detail (see the
     module docstring): the session's own view, its marker meshes and faint dots changed in place."""
@@ -187,6 +230,7 @@ def draw_last(session, sec, title: str) -> list:
     from aeset.app.style import CURVE_STYLE
 
     session.show(sec, title)
+    standard_material(session)
     view = session.view
     lay = view.layout
     r = lay.marker_radius
@@ -264,7 +308,7 @@ def draw_before(session, sec, title: str) -> list:
     return out
 
 
-MODES = ("before", "last", "now")
+MODES = ("before", "last", "prev", "now")
 
 
 def main(argv=None) -> int:
@@ -278,7 +322,9 @@ def main(argv=None) -> int:
     ap.add_argument("--fps", type=float, default=15.0, help="smooth threshold")
     ap.add_argument("--size", default="1280x800", help="browser viewport")
     ap.add_argument("--cache", type=Path, default=None)
+    ap.add_argument("--ways", default=",".join(MODES), help=f"some of {', '.join(MODES)} ('now' always)")
     args = ap.parse_args(argv)
+    modes = tuple(m for m in MODES if m in args.ways.split(",") or m == "now")
     grids = [(int(s), 0) for s in args.sizes.split(",") if s]
     if args.stack:
         n0, _, layers = (int(v) for v in args.stack.lower().split("x"))
@@ -297,15 +343,16 @@ def main(argv=None) -> int:
         tab.wait_rendered(60)
         for (n, layers), sec in sections.items():
             name = f"{n} x {n}" + (f" x {layers}" if layers else "")
-            for mode in MODES:
+            for mode in modes:
                 handles = []
+                draw = {"before": draw_before, "last": draw_last, "prev": draw_prev}.get(mode)
                 with tab.session.lock:
-                    if mode == "before":
-                        handles = draw_before(tab.session, sec, f"bench {name} {mode}")
-                    elif mode == "last":
-                        handles = draw_last(tab.session, sec, f"bench {name} {mode}")
+                    if draw is not None:
+                        handles = draw(tab.session, sec, f"bench {name} {mode}")
                     else:
                         tab.session.show(sec, f"bench {name} {mode}")
+                    tab.session.view.frame(force=True)  # each way from the same camera (an orbit moved it)
+                background(tab, mode != "now")
                 tab.wait_rendered(120)
                 r = render_cost(tab) | orbit(tab, args.seconds)
                 rows.append((name, mode, int(np.sum(sec["stability"] >= 0)), r))
@@ -322,11 +369,11 @@ def main(argv=None) -> int:
     by = {(name, mode): r for name, mode, _, r in rows}
     fps = {k: r["fps"] for k, r in by.items()}
     for name in dict.fromkeys(n for n, _, _, _ in rows):
-        for old in ("before", "last"):
+        for old in modes[:-1]:
             b, m = by[name, old], by[name, "now"]
             print(f"{name}: now vs {old}: fps x {m['fps'] / b['fps'] if b['fps'] > 0 else float('nan'):.2f}, "
                   f"render ms / {b['ms'] / m['ms']:.2f}, cpu ms / {b['cpu_ms'] / m['cpu_ms']:.2f}")
-    for mode in MODES:
+    for mode in modes:
         ok = [name for (name, md), f in fps.items() if md == mode and f >= args.fps]
         print(f"{mode}: at >= {args.fps:g} fps: {', '.join(ok) if ok else 'none'}")
     return 0

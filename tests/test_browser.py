@@ -115,6 +115,17 @@ def test_page_loads_and_the_scene_shows_markers(tab):
     assert "(deg" in tab.page.inner_text("body")
 
 
+def test_the_background_quad_is_drawn_only_with_a_background_image(tab):
+    """viser draws a background-image quad over the whole canvas in every frame, discarding
+    every pixel when no image is set (app/canvas.py); the explorer sets none, so the page
+    must skip that pass, and draw it again once an image is enabled."""
+    shown = """() => { const m = window.__viserMutable, mat = m.backgroundMaterial, r = [mat.visible];
+        mat.uniforms.enabled.value = true; r.push(mat.visible); mat.uniforms.enabled.value = false;
+        return r; }"""
+    wait_until(lambda: tab.page.evaluate(shown) == [False, True], 30, "the background quad hidden")
+    assert marker_pixels(scene_png(tab)) > 500  # the scene itself is still drawn
+
+
 def test_choosing_aircraft_and_preset_in_the_panel_changes_the_scene(tab):
     before = scene_png(tab)
     choose(tab, "Paper preset", "f14-fig8c")
