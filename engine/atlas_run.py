@@ -52,6 +52,7 @@ class AtlasRun:
     seconds: float = 0.0
     startup_seconds: float = 0.0  # connecting (or starting the LocalCluster) and preparing the workers
     task_seconds: list = field(default_factory=list)  # compute time of each computed task, s
+    task_cpu_seconds: list = field(default_factory=list)  # CPU time of each task a Dask worker wrote (compute and save), s
     worker_writes: bool = False  # the Dask workers wrote their tasks' files (they see the cache folder)
 
 
@@ -71,10 +72,12 @@ def solve_task(spec_dict: dict, line: bool, extra_dirs: list[str], path: str | N
 
     Without ``path`` it answers the section.  With ``path`` (a cache file the client sees too) it
     writes the section there itself, if its aircraft data has the client's ``fingerprint``, and
-    answers only ``{"fingerprint", "compute_seconds"}``."""
+    answers only ``{"fingerprint", "compute_seconds", "cpu_seconds"}`` (``cpu_seconds``: the CPU
+    time of the task's thread, compute and save, which tells a worker's own overhead apart)."""
     from .compute import compute
     from .lines import compute_line
 
+    cpu0 = time.thread_time()
     spec = SectionSpec.from_dict(spec_dict)
     sec = (compute_line if line else compute)(spec, extra_dirs=[Path(d) for d in extra_dirs])
     if path is None:
@@ -82,7 +85,8 @@ def solve_task(spec_dict: dict, line: bool, extra_dirs: list[str], path: str | N
     if sec.attrs.get("fingerprint") != fingerprint:
         raise AtlasError(_other_data(spec.aircraft, sec.attrs.get("fingerprint"), fingerprint))
     sec.save(path)
-    return {"fingerprint": sec.attrs.get("fingerprint"), "compute_seconds": float(sec.attrs.get("compute_seconds", 0.0))}
+    return {"fingerprint": sec.attrs.get("fingerprint"), "compute_seconds": float(sec.attrs.get("compute_seconds", 0.0)),
+            "cpu_seconds": time.thread_time() - cpu0}
 
 
 def _other_data(name, theirs, ours) -> str:
@@ -135,13 +139,18 @@ def start_local_cluster(n: int):
       faults of a serial run, counted with getrusage): not set;
     - the event-loop health tick of every scheduler, nanny and worker (20 ms; it only feeds the
       "event loop was unresponsive" warning) every 500 ms, and the dashboard's system monitor
-      every 2 s instead of 0.5 s: an idle cluster then costs about half the CPU."""
+      every 2 s instead of 0.5 s: an idle cluster then costs about half the CPU;
+    - the memory monitor of every worker and nanny (a psutil reading of the process every 100 ms)
+      every second: a task's memory is bounded before it starts (the grid's memory check), and an
+      idle worker then cost 6.7 ms CPU a second instead of 11.3, this process 12.4 instead of 17.1
+      (1 worker, measured with a loaded machine's other work not entering CPU time)."""
     import dask
     from distributed import LocalCluster
 
     settings = {"distributed.worker.profile.enabled": False,
                 "distributed.nanny.pre-spawn-environ.MALLOC_TRIM_THRESHOLD_": None,
-                "distributed.admin.tick.interval": "500ms", "distributed.admin.system-monitor.interval": "2s"}
+                "distributed.admin.tick.interval": "500ms", "distributed.admin.system-monitor.interval": "2s",
+                "distributed.worker.memory.monitor-interval": "1s"}
     with _sigint_ignored(), dask.config.set(settings):
         return LocalCluster(n_workers=n, threads_per_worker=1, processes=True, dashboard_address=":0",
                             silence_logs=logging.ERROR)
@@ -203,6 +212,7 @@ def run_atlas(atlas: AtlasSpec, cache: SectionCache, *, serial: bool = False, wo
         if meta.get("fingerprint") != fingerprints[i]:
             raise AtlasError(_other_data(tasks[i][1].aircraft, meta.get("fingerprint"), fingerprints[i]))
         if isinstance(result, dict):
+            run.task_cpu_seconds.append(float(result.get("cpu_seconds", 0.0)))
             if not _finished(paths[i]):
                 raise AtlasError(f"a worker wrote its task to {paths[i]}, which this machine does not see: "
                                  "give the workers this cache folder on a shared file system")
@@ -243,10 +253,14 @@ def run_atlas(atlas: AtlasSpec, cache: SectionCache, *, serial: bool = False, wo
 
 
 def prepare_worker(names: list[str], extra_dirs: list[str], probe: str | None = None, token: str = "") -> dict:
-    """Run on every worker before the tasks: import the engine and load the atlas's aircraft (so the
-    first task pays for neither), and answer the engine version, the data fingerprints and whether
-    the file ``probe`` holds ``token`` here (the worker sees the client's cache folder)."""
-    from . import __version__, compute, lines  # noqa: F401  (imported here, not in the first task)
+    """Run on every worker before the tasks: import the engine with the modules a task imports
+    lazily (h5py 65 ms, the boundary and curve code 30-40 ms CPU, measured at load 11) and load
+    the atlas's aircraft, so the first task pays for neither (a one-time cost per worker, not a
+    per-task one); answer the engine version, the data fingerprints and whether the file
+    ``probe`` holds ``token`` here (the worker sees the client's cache folder)."""
+    import h5py  # noqa: F401
+
+    from . import __version__, compute, curves, lines  # noqa: F401  (imported here, not in the first task)
     from .aircraft import load_aircraft
 
     try:

@@ -228,3 +228,21 @@ def test_atlas_written_before_the_mode_analysis_still_opens(serial_atlas, tmp_pa
     assert np.allclose(back["participation"], new["participation"], equal_nan=True)
     assert "recompute" in back.attrs["hq_levels"]
     assert np.array_equal(back["x"], new["x"], equal_nan=True)
+
+
+
+def test_prepare_worker_imports_what_a_task_imports_lazily():
+    """prepare_worker (run on every Dask worker before its tasks) imports h5py and the boundary and
+    curve code, which a task otherwise imports on its first save, and loads each aircraft named."""
+    script = ("import json, sys\nfrom aeset.engine.atlas_run import prepare_worker\n"
+              "mods = ('h5py', 'aeset.engine.curves', 'aeset.engine.boundaries')\n"
+              "before = [m in sys.modules for m in mods]\n"
+              "a = prepare_worker(['f16-sl', 'f16'], [])\n"
+              "print(json.dumps([before, [m in sys.modules for m in mods], a['fingerprints']]))")
+    p = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, timeout=300)
+    assert p.returncode == 0, p.stderr
+    before, after, fingerprints = json.loads(p.stdout)
+    assert before == [False] * 3 and after == [True] * 3
+    from aeset.engine.aircraft import load_aircraft
+
+    assert fingerprints == {n: load_aircraft(n).fingerprint for n in ("f16-sl", "f16")}

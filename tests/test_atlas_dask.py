@@ -176,6 +176,7 @@ def test_worker_killed_mid_atlas_completes_identical(cluster, tmp_path):
         assert "victim" not in {w.get("name") for w in c.scheduler_info()["workers"].values()}
     # the victim's tasks were rerun elsewhere: every task is there, and equal to a serial run
     assert (run.tasks, run.computed, run.worker_writes) == (9, 9, True)
+    assert len(run.task_cpu_seconds) == 9 and min(run.task_cpu_seconds) > 0  # each kept task's own CPU, from its worker
     assert all(task_path(cache, spec, False).is_file() for _, spec in atlas.tasks())
     serial = SectionCache(tmp_path / "serial")
     run_atlas(atlas, serial, serial=True)
