@@ -35,6 +35,10 @@ from .style import (CURVE_STYLE, FRAME_COLOR, LIMIT_COLORS, LINE_COLOR, UNATTAIN
 PANEL_PX = 336  # viser's medium control panel (20 em of 16 px) and its margin
 FAINT = 0.25  # how much of its class colour a dot of a stack's other layers keeps (the rest white)
 FAINT_DOT = 0.8  # a faint dot's point_size in marker radii: viser draws it 2 point sizes (1.6 radii) wide
+# the square behind a marker whose point has another equilibrium, in marker radii: viser draws a
+# dot 2 point sizes wide, so 2.3 radii across, a rim around the marker inside its grid cell
+# (it was 2.3: 4.6 radii across, over the neighbours' markers on a coarse grid)
+ALTERNATE_MARK = 1.15
 SURFACE_OPACITY = 0.35  # the boundary surfaces of a stack: translucent, the markers show through
 
 
@@ -128,10 +132,10 @@ class View:
                 f"/aeset/L{k}/unattainable", pts.astype(np.float32), UNATTAINABLE.color,
                 point_size=0.5 * r, point_shape="circle", point_shading="flat", visible=False)
         alt = scene.alternate_points(section, lay, k)
-        if len(alt):  # another equilibrium found here: a black square around the marker
+        if len(alt):  # another equilibrium found here: a black square just around the marker
             d["alternates"] = sc.add_point_cloud(
                 f"/aeset/L{k}/alternates", (alt + [0.0, 0.0, -0.01]).astype(np.float32), LINE_COLOR,
-                point_size=2.3 * r, point_shape="square", point_shading="flat")
+                point_size=ALTERNATE_MARK * r, point_shape="square", point_shading="flat")
         pts, cols, _ = scene.boundary_points(section, lay, k)
         if len(pts):
             pts = pts.copy()

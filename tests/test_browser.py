@@ -698,3 +698,73 @@ def test_a_live_drag_changes_the_markers_and_ends_on_the_exact_section(tab):
             k = int(np.argmin([abs(z - w) for w in want]))
             assert abs(z - want[k]) <= 2e-3 * max(1.0, abs(want[k])), (z, want)
             want.pop(k)
+
+
+def test_alternates_are_marked_in_the_scene_and_listed_at_a_click(tab, two_branch_section):
+    """Issue 11.12 on a section with real alternates (tests/test_alternates.py): the F/A-18
+    HARV's n_z x n_y section, two trims at most points.  The legend counts them, the canvas
+    draws a black square just around exactly the markers of those points, and a click on one
+    lists the other equilibrium with its class, trim and spectrum.  Before: the square was drawn
+    4.6 marker radii wide (viser draws a dot two point sizes wide), over the neighbours' markers:
+    the plain points at the grid's last n_z column were marked too."""
+    import html as html_
+    from dataclasses import replace
+
+    from aeset.app import scene
+    from aeset.app.studio import project
+    from aeset.engine.stability import StabilityClass, mode_table
+
+    sec = two_branch_section
+    alt_idx = {tuple(int(v) for v in a["index"]) for a in sec.alternates}
+    plain = [tuple(int(v) for v in i) for i in np.argwhere(sec.attainable) if tuple(int(v) for v in i) not in alt_idx]
+    assert alt_idx and plain  # both kinds of point to tell apart
+    # the same section without its alternates, then with them, from the same camera: the marks
+    # are the only difference
+    with tab.session.lock:
+        tab.session.show(replace(sec, alternates=[]), "one branch", sync_form=True)
+    tab.session.set_camera("top")  # straight down: a marker's corners are r along both axes on screen
+    before = decode_png(tab.wait_rendered(60)).astype(float)
+    cam0 = (tuple(tab.session.client.camera.position), tuple(tab.session.client.camera.wxyz))
+    with tab.session.lock:
+        tab.session.show(sec, "two branches", sync_form=True)
+    tab.wait_text(f"another equilibrium found at the point ({len(sec.alternates)})")
+    tab.session.set_camera("top")
+    after = decode_png(tab.wait_rendered(60)).astype(float)
+    cam = tab.session.client.camera
+    np.testing.assert_allclose(np.r_[cam.position, cam.wxyz], np.r_[cam0[0], cam0[1]], atol=1e-9)
+    lay = scene.layout_for(sec)
+    ox, oy = tab.canvas_origin()
+
+    def marked(idx) -> float:
+        """The share of pixels turned black near the four corners of the point's marker (0.9 r out along each
+        axis: inside a square mark 2.3 r wide, outside the round marker, and 1.6 r from a
+        neighbour's marker, outside its mark)."""
+        p = lay.positions(np.array([idx[0]]), np.array([idx[1]]), 0)
+        (x, y), (xr, _) = project(cam, np.r_[p, p + [[lay.marker_radius, 0, 0]]])
+        r = abs(xr - x)
+        h = max(1, int(0.15 * r))
+        n, m = 0, 0
+        for sx in (-1, 1):
+            for sy in (-1, 1):
+                xi, yi = int(round(ox + x + sx * 0.9 * r)), int(round(oy + y + sy * 0.9 * r))
+                a_, b_ = after[yi - h:yi + h + 1, xi - h:xi + h + 1], before[yi - h:yi + h + 1, xi - h:xi + h + 1]
+                n += int(np.sum((a_.max(axis=2) < 60) & (np.abs(a_ - b_).max(axis=2) > 60)))
+                m += a_.shape[0] * a_.shape[1]
+        return n / m
+
+    for idx in alt_idx:  # the corner windows mostly black
+        assert marked(idx) >= 0.75, (idx, marked(idx))
+    for idx in plain:
+        assert marked(idx) == 0, (idx, marked(idx))
+    # a click on a point with an alternate lists it: its class, its angle of attack, its spectrum
+    idx = sorted(alt_idx)[len(alt_idx) // 2]
+    tab.click_grid(idx)
+    assert tab.session.selected == idx
+    a = next(a for a in sec.alternates if tuple(int(v) for v in a["index"]) == idx)
+    tab.wait_text("1 other equilibrium here")
+    text = html_.unescape(tab.page.locator("body").inner_text())
+    listed = text[text.index("1 other equilibrium here"):]
+    assert StabilityClass(int(a["stability"])).label in listed
+    assert f"{a['x'][sec.states.index('alpha')] / DEG:.4g}" in listed
+    ev = np.array([complex(re_, im) for re_, im in a["eigenvalues"]])
+    assert all(f"{m['eigenvalue'].real:.4g}" in listed for m in mode_table(ev))
