@@ -216,3 +216,17 @@ def add_parser(sub) -> None:
     p.add_argument("--progress", action="store_true", help="show the progress bar even when not a terminal")
     p.add_argument("--json", action="store_true", help="print the atlas description and run figures as JSON")
     p.set_defaults(func=cmd_atlas)
+
+
+def refuse_damaged_seal(path) -> None:
+    """A sealed file whose digest fails is refused as an aeset file, not as a section: the seal
+    does not say which kind it is, and a damaged atlas is not parsed to find out."""
+    from .section import SectionFileError
+    from .section_checks import SectionSchemaError, verify_file
+
+    try:
+        verify_file(Path(path), max_bytes=None)
+    except SectionSchemaError as e:
+        raise SectionFileError(f"{path}: damaged aeset file (a section or an atlas): {e}") from None
+    except OSError:
+        pass  # missing or unreadable: the reader that follows says so

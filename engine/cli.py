@@ -258,12 +258,14 @@ def cmd_line(args) -> int:
 
 def cmd_info(args) -> int:
     from .atlas import is_atlas_file
+    from .atlas_cli import refuse_damaged_seal
     from .section import Section
 
     if is_atlas_file(args.file):
         from .atlas_cli import cmd_info as atlas_info
 
         return atlas_info(args)
+    refuse_damaged_seal(args.file)
     sec = Section.load(args.file)
     if args.json:
         print(json.dumps(_summary(sec) | {"events": sec.events}))

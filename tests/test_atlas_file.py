@@ -164,3 +164,21 @@ def test_unsealed_atlas_of_the_first_format_is_still_read(small, tmp_path):
     assert old[4]["format"] == "aeset-atlas/1"
     old[4].pop("format"), new[4].pop("format")
     assert same(old, new)
+
+
+def test_info_on_a_damaged_atlas_does_not_call_it_a_section(small, tmp_path, capsys):
+    """`aeset info` on a sealed file whose digest fails: one line calling it a damaged aeset file (the
+    seal does not say which kind it is), not "invalid section file" (seen on a damaged atlas)."""
+    from aeset.engine.cli import main
+
+    _, _, path = small
+    raw = bytearray(path.read_bytes())
+    raw[len(raw) // 2] ^= 0x10  # a bit in the HDF5 part: the digest no longer holds
+    p = tmp_path / "damaged.h5"
+    p.write_bytes(raw)
+    assert main(["info", str(p)]) != 0
+    err = capsys.readouterr().err.strip()
+    assert len(err.splitlines()) == 1 and "Traceback" not in err
+    assert "damaged aeset file (a section or an atlas): checksum mismatch" in err and "section file" not in err
+    assert main(["info", str(path)]) == 0  # the sound atlas is still described as one
+    assert "(atlas)" in capsys.readouterr().out
