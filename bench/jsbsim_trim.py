@@ -33,10 +33,10 @@ from aeset.engine.units import DEG, FT
 LBF = 4.4482216152605
 # from the default guesses (alpha 5 deg, throttle 0.5) steps of 0.2 of each range converge
 # every point of the grid in <= 7 iterations; the default 0.5 overshoots at 1-3 km.  Two points
-# never converge: they sit on the f16's leading-edge-flap switch (alpha 5 and 15 deg, a jump in
-# the flap schedule) and cycle across it; at 60 iterations those two cost 40 % of the batch's
-# time, so the bench stops at 15 (the same 398 trims)
-OPTIONS = TrimOptions(max_step=0.2, max_iterations=15)
+# have no equilibrium: they sit on the f16's leading-edge-flap switch (alpha 5 and 15 deg, a
+# jump in the flap schedule), Newton cycles across it and stops when an iterate returns to where
+# it was two steps before (engine/newton.py), after 7 iterations
+OPTIONS = TrimOptions(max_step=0.2)
 
 
 def grid(n):

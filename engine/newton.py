@@ -37,6 +37,8 @@ def newton(problem, y: np.ndarray, z: np.ndarray, options, jac=None) -> dict:
     stop_hi = np.minimum(soft_hi, problem.hard_upper)
     system = problem.system
     active = np.arange(N)
+    before = np.full((N, k), np.nan)  # each point's iterate two steps back (the cycle check)
+    last = np.full((N, k), np.nan)
     converged_idx = []
     for _ in range(options.max_iterations):
         if active.size == 0:
@@ -69,11 +71,17 @@ def newton(problem, y: np.ndarray, z: np.ndarray, options, jac=None) -> dict:
             mark_limit(system, o, za[out], over[out], za[out] > rows(lower, o) + 0.5 * rows(rng, o),
                        status, limit, side, limit_value)
         done = (factor >= 1.0) & (rel < options.step_tol) & ~bad & ~out & ~retry
+        # a Newton step (a fresh Jacobian) that lands where the point was two steps before, to the
+        # convergence tolerance, repeats for ever: Newton's map is deterministic.  Stopped, not
+        # converged (the f16's flap switch at alpha 5 deg: the loads jump across the equilibrium)
+        fresh = ~(jac.kept[active] | retry | bad | out | done)
+        cycles = fresh & (np.max(np.abs(za - before[active]) / r, axis=1) <= options.step_tol)
+        before[active], last[active] = np.where(fresh[:, None], last[active], np.nan), za
         converged_idx.append(active[done])
-        active = active[~(bad | out | done)]
+        active = active[~(bad | out | done | cycles)]
     conv = np.concatenate(converged_idx) if converged_idx else np.zeros(0, dtype=int)
     if conv.size:
-        F = problem.at(conv).residual(z[conv], y[conv])
+        F = problem.at(conv, bounds=False).residual(z[conv], y[conv])
         rn = np.max(np.abs(F), axis=1)
         residual_norm[conv] = rn
         ok = np.isfinite(rn) & (rn <= options.residual_tol)
@@ -89,7 +97,7 @@ def newton(problem, y: np.ndarray, z: np.ndarray, options, jac=None) -> dict:
     stopped = np.setdiff1d(np.arange(N), conv)
     if stopped.size:
         with np.errstate(all="ignore"):
-            F = problem.at(stopped).residual(z[stopped], y[stopped])
+            F = problem.at(stopped, bounds=False).residual(z[stopped], y[stopped])
         residual_norm[stopped] = np.max(np.abs(F), axis=1)
     converged = np.zeros(N, dtype=bool)
     converged[conv] = np.isfinite(residual_norm[conv]) & (residual_norm[conv] <= options.residual_tol)

@@ -1,0 +1,98 @@
+"""Newton stops a point whose iterate returns to where it was two steps before (engine/newton.py).
+
+Newton's map is deterministic: once an iterate repeats, the point cycles for as many iterations
+as it is allowed and never converges.  Two cases: the textbook cubic x^3 - 2x + 2, whose Newton
+iteration from 0 cycles 0, 1, 0, 1 (a superattracting 2-cycle; from -2 it converges to the real
+root), and the f16's leading-edge-flap switch (the flap jumps from 0 to 15 deg at alpha = 5 deg,
+JSBSim f16.xml, fcs/lef-pos-rad), across which the loads jump at two of the bench's level trims.
+"""
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from aeset.engine import FlightCondition, load_aircraft
+from aeset.engine.equations import FULL, System
+from aeset.engine.status import ATTAINABLE, NOT_CONVERGED
+from aeset.engine.trim import TrimOptions, TrimProblem
+from aeset.engine.units import DEG
+
+
+class Cubic(TrimProblem):
+    """f(x) = x^3 - 2 x + 2 = 0 with a control held by its constraint u = y."""
+
+    def __init__(self):
+        self.system = System("cubic", ("x",), ("u",))
+        self.constraint_names = ("u",)
+        self.lower, self.upper = np.array([-5.0, -5.0]), np.array([5.0, 5.0])
+        self.range = self.upper - self.lower
+        self.hard_lower, self.hard_upper = np.full(2, -np.inf), np.full(2, np.inf)
+        self.dyn = None
+
+    def residual(self, z, y, blocks=None):
+        x = z[:, 0]
+        return np.stack([x ** 3 - 2.0 * x + 2.0, z[:, 1] - y[:, 0]], axis=1)
+
+
+def test_a_two_cycle_is_stopped_and_a_converging_point_is_not():
+    prob = Cubic()
+    z0 = np.array([[0.0, 0.0], [-2.0, 0.0]])
+    opts = TrimOptions(max_iterations=200)
+    b = prob.solve(np.zeros((2, 1)), z0, opts, linearize_result=False)
+    # from 0: the iterates 0, 1, 0, 1, ... : stopped after a few steps, not after 200
+    assert b.status[0] == NOT_CONVERGED and not b.converged[0]
+    assert b.iterations[0] <= 6
+    assert min(abs(b.x[0, 0]), abs(b.x[0, 0] - 1.0)) < 1e-6   # where it stopped: on the cycle
+    assert b.residual_norm[0] >= 1.0 - 1e-6                     # f(0) = 2, f(1) = 1: no root there
+    # from -2: the real root of x^3 - 2 x + 2, -1.76929235... (Cardano), to the residual tolerance
+    assert b.status[1] == ATTAINABLE and b.converged[1]
+    assert abs(b.x[1, 0] - (-1.7692923542386314)) < 1e-9
+    assert b.residual_norm[1] <= opts.residual_tol
+
+
+@pytest.fixture(scope="module")
+def f16():
+    return load_aircraft("jsbsim:f16")
+
+
+def _level(ac, cases):
+    """Level trims (V, gamma 0, no turn, beta 0) at (altitude m, Mach) pairs, one batch."""
+    fcs = [FlightCondition.from_mach(h, 0.5, "jsbsim") for h, _ in cases]
+    prob = TrimProblem.over(ac, fcs, FULL, ("V", "gamma", "turn_rate", "beta"))
+    y = np.array([[m * fc.air.a, 0.0, 0.0, 0.0] for fc, (_, m) in zip(fcs, cases)])
+    return prob.solve(y, None, TrimOptions(max_step=0.2, max_iterations=60), linearize_result=False)
+
+
+def test_the_f16_flap_switch_stops_the_cycle(f16):
+    # two of bench/jsbsim_trim.py's grid points (alt 1 + 9 i / 19 km, Mach 0.35 + 0.45 k / 19) whose
+    # level trim needs the lift the flap switch jumps over, and an ordinary one next to the first
+    h, m = np.linspace(1000.0, 10000.0, 20), np.linspace(0.35, 0.8, 20)
+    cases = [(h[11], m[6]), (h[17], m[1]), (h[11], m[7])]
+    b = _level(f16, cases)
+    for i in (0, 1):
+        assert b.status[i] == NOT_CONVERGED
+        assert b.iterations[i] <= 10          # stopped on the repeat, not after 60
+        assert b.residual_norm[i] > 1e-4      # no equilibrium: the loads jump across it
+    assert abs(b.x[0, 3] - 5.0 * DEG) < 0.1 * DEG and abs(b.x[1, 3] - 15.0 * DEG) < 0.1 * DEG
+    assert b.status[2] == ATTAINABLE and b.residual_norm[2] <= 1e-9
+    alone = _level(f16, cases[2:])   # the ordinary point is what it is without the others
+    assert np.array_equal(alone.x[0], b.x[2]) and alone.iterations[0] == b.iterations[2]
+
+
+def test_the_kept_inverse_path_is_not_stopped_by_its_retries(f16):
+    """A live step's kept inverses (engine/reuse.py) send a retried point back to where it was:
+    that is not a cycle.  Seeded from the converged trims with their inverses, a Mach step
+    converges as it does without the check."""
+    cases = [(5000.0, 0.5), (5000.0, 0.6)]
+    fcs = [FlightCondition.from_mach(h, 0.5, "jsbsim") for h, _ in cases]
+    names = ("V", "gamma", "turn_rate", "beta")
+    prob = TrimProblem.over(f16, fcs, FULL, names)
+    y = np.array([[m * fc.air.a, 0.0, 0.0, 0.0] for fc, (_, m) in zip(fcs, cases)])
+    first = prob.solve(y, None, TrimOptions(max_step=0.2), linearize_result=False, record_jacobian=True)
+    assert np.all(first.status == ATTAINABLE)
+    y2 = y.copy()
+    y2[:, 0] *= 1.01
+    seeded = prob.solve(
+        y2, np.concatenate([first.x, first.u], axis=1), TrimOptions(), linearize_result=False,
+        jacobian_inverse=first.jacobian_inverse)
+    assert np.all(seeded.status == ATTAINABLE) and np.all(seeded.residual_norm <= 1e-9)
