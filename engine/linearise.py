@@ -42,7 +42,7 @@ def linearize(problem: "TrimProblem", x: np.ndarray, u: np.ndarray, *, rel_step:
     rows = [zp, zm] + ([z[:, None, :]] if sides else [])
     both = np.concatenate(rows, axis=1).reshape(-1, k)
     B = both.shape[0] // N
-    dyn = problem.at(np.repeat(np.arange(N), B)).dyn   # each row in its point's condition
+    dyn = problem.at(np.repeat(np.arange(N), B), bounds=False).dyn   # each row in its point's condition
     # the +-h rows of theta and phi (and the point itself) have equal build-up inputs (engine/blocks.py)
     free = [j for j, s in enumerate(problem.system.states) if s not in LOADS_STATES]
     group = [b for j in free for b in (j, k + j)] + ([2 * k] if sides else [])

@@ -248,9 +248,12 @@ class TrimProblem:
         makes a grid of many conditions fast (each Newton step is one vectorised evaluation)."""
         return cls(aircraft, stack_conditions(conditions), system, constraint_names)
 
-    def at(self, rows: np.ndarray) -> "TrimProblem":
+    def at(self, rows: np.ndarray, bounds: bool = True) -> "TrimProblem":
         """The problem of points ``rows`` (indices into this problem's points, repeats allowed):
-        itself when it has one flight condition, else a problem over those points' conditions."""
+        itself when it has one flight condition, else a problem over those points' conditions.
+        ``bounds`` False: for evaluating the residual only (a finite-difference batch's rows,
+        each point repeated): X x U's per-point bounds are not gathered (None), which on such a
+        batch cost more than its conditions."""
         if self.points is None:
             return self
         sub = object.__new__(TrimProblem)
@@ -258,7 +261,7 @@ class TrimProblem:
         sub.condition = take_conditions(self.condition, rows)
         sub.dyn = Dynamics(self.aircraft, sub.condition, self.system)
         sub.points = int(np.size(rows))
-        sub.lower, sub.upper, sub.range = self.lower[rows], self.upper[rows], self.range[rows]
+        sub.lower, sub.upper, sub.range = (self.lower[rows], self.upper[rows], self.range[rows]) if bounds else (None,) * 3
         return sub
 
     def point_problem(self, i: int) -> "TrimProblem":
@@ -285,7 +288,7 @@ class TrimProblem:
         zz = np.repeat(z[:, None, :], k + 1, axis=1)
         idx = np.arange(k)
         zz[:, idx + 1, idx] += h
-        rows = self.at(np.repeat(np.arange(N), k + 1))
+        rows = self.at(np.repeat(np.arange(N), k + 1), bounds=False)
         args = (zz.reshape(N * (k + 1), k), np.repeat(y, k + 1, axis=0))
         if isinstance(rows.dyn, Dynamics) and type(self).residual is TrimProblem.residual:
             # theta's and phi's rows have the point's build-up inputs: their loads are copied (engine/blocks.py)
