@@ -34,7 +34,11 @@ class Breaks:
             cells = int(math.ceil((self.hi - self.lo) / w)) + 2
             if cells <= _FINE_MAX:
                 self.inv_w, self.cells = 1.0 / w, cells
-                self.grid = np.clip(np.searchsorted(bp, self.lo + np.arange(cells) * w, side="right") - 1, 0, n - 2)
+                self.grid = g = np.clip(np.searchsorted(bp, self.lo + np.arange(cells) * w, side="right") - 1, 0, n - 2)
+                # per grid cell: the breakpoint that starts its cell and the next one (none after the
+                # last cell: a key on the last breakpoint stays in the last cell, at fraction 1)
+                self.cur, self.nxt = bp[g], np.where(g == n - 2, np.inf, bp[np.minimum(g + 1, n - 1)])
+        self.span = d
 
     @staticmethod
     def of(bp: np.ndarray) -> "Breaks":
@@ -60,19 +64,17 @@ class Breaks:
 
     def _locate(self, key):
         raw = np.asarray(key, dtype=float)
-        key = np.clip(raw, self.lo, self.hi)
-        clamped = bool(np.any(key != raw))
+        key = np.minimum(np.maximum(raw, self.lo), self.hi)   # np.clip's values, without its wrapper
+        clamped = bool((key != raw).any())
         bp, n = self.bp, self.n
         if n == 1:
             return 0, None, clamped
         if self.grid is not None:
-            c = ((key - self.lo) * self.inv_w).astype(np.intp)
-            c = np.minimum(c, self.cells - 1)
-            i = self.grid[c]
-            i = i + (key >= bp[i + 1])
-            i = i - (key < bp[i])
-            i = np.minimum(i, n - 2)
-            return i, (key - bp[i]) / (bp[i + 1] - bp[i]), clamped
+            c = np.minimum(((key - self.lo) * self.inv_w).astype(np.intp), self.cells - 1)
+            # the grid cell's breakpoint cell, one up if the key is past the next breakpoint, one down
+            # if rounding put it a cell too far (searchsorted's cell, the last one for the last breakpoint)
+            i = self.grid[c] + (key >= self.nxt[c]) - (key < self.cur[c])
+            return i, (key - bp[i]) / self.span[i], clamped
         i = np.clip(np.searchsorted(bp, key, side="right") - 1, 0, n - 2)
         span = bp[i + 1] - bp[i]
         with np.errstate(invalid="ignore", divide="ignore"):
@@ -95,6 +97,11 @@ class Table:
         self.data = np.ascontiguousarray(data, dtype=float)
         self.flat = self.data.ravel()
         self.strides = [int(np.prod(self.data.shape[k + 1:])) for k in range(self.data.ndim)]
+        # the dimensions with more than one breakpoint, and the flat offsets of a cell's 2^d corners
+        # (the last dimension toggling fastest: adjacent corners pair along it)
+        self.live = [k for k, b in enumerate(self.bp) if b.size > 1]
+        live = [self.strides[k] for k in self.live]
+        self.offsets = [sum(c * s for c, s in zip(cs, live)) for cs in itertools.product((0, 1), repeat=len(live))]
         self.smooth = None
         if interpolation != "linear" and all(b.size >= 2 and np.all(np.diff(b) > 0) for b in self.bp):
             from ..tables import make_table
@@ -104,9 +111,14 @@ class Table:
     ext: tuple = ()
 
     def __call__(self, *keys, env=None):
-        v = self.clamped(*keys, env=env)
+        if self.smooth is not None:
+            v = self.clamped(*keys, env=env)
+            cells = [br.locate(key, env) for br, key in zip(self.breaks, keys)] if self.ext else ()
+        else:
+            cells = [br.locate(key, env) for br, key in zip(self.breaks, keys)]
+            v = self._interpolate(cells)
         for d, span in enumerate(self.ext):
-            if span is not None and self.breaks[d].locate(keys[d], env)[2]:   # only a clamped key goes beyond
+            if span is not None and cells[d][2]:   # only a clamped key goes beyond
                 v = v + self._beyond(d, span, keys, env)
         return v
 
@@ -134,24 +146,19 @@ class Table:
             keys = np.broadcast_arrays(*(np.clip(np.asarray(k, dtype=float), b[0], b[-1])
                                          for b, k in zip(self.bp, keys)))
             return self.smooth(*(np.atleast_1d(k) for k in keys)).reshape(keys[0].shape)
-        cells = [br.locate(key, env) for br, key in zip(self.breaks, keys)]
-        return self._interpolate([(i, t) for i, t, _ in cells])
+        return self._interpolate([br.locate(key, env) for br, key in zip(self.breaks, keys)])
 
     def _interpolate(self, cells):
-        """Multilinear interpolation from each dimension's (cell, fraction); fraction None: a single
-        breakpoint."""
-        index, dims = 0, []
-        for (i, t), stride in zip(cells, self.strides):
-            if t is not None:
-                index = index + i * stride
-                dims.append((stride, t))
-        flat = self.flat
-        if not dims:
-            return flat.take(index)
-        # the 2^d corners, the last dimension toggling fastest; then interpolate dimension by dimension
-        vals = [flat.take(index + sum(c * s for c, (s, _) in zip(cs, dims)))
-                for cs in itertools.product((0, 1), repeat=len(dims))]
-        for _, t in reversed(dims):
+        """Multilinear interpolation from each dimension's (cell, fraction, clamped); fraction None:
+        a single breakpoint.  The 2^d corners (the last dimension toggling fastest), then the
+        interpolation dimension by dimension from the last.  (One take of all corners at once
+        was tried: slower on large batches, the 2-D gather and strided slices cost more.)"""
+        index = 0
+        for k in self.live:
+            index = index + cells[k][0] * self.strides[k]
+        take = self.flat.take
+        vals = [take(index + off) if off else take(index) for off in self.offsets]
+        for k in reversed(self.live):
+            t = cells[k][1]
             vals = [a + (b - a) * t for a, b in zip(vals[0::2], vals[1::2])]
         return vals[0]
-

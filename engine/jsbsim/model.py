@@ -76,6 +76,7 @@ class JSBSimModel:
         self.bindings = Bindings(self, self.key)
         self._cuts = self.bindings.names
         self._check()
+        self.providers = _Providers(self)   # each property's provider resolved once, shared by every Env
 
     # -- parts --------------------------------------------------------------------------
     def _metrics(self, m: Node):
@@ -241,7 +242,7 @@ class JSBSimModel:
             values["gear/gear-pos-norm"] = values["gear/gear-cmd-norm"] = 1.0
         for k, v in cuts.items():
             values[norm(k)] = v
-        return Env(n, values, _Providers(self))
+        return Env(n, values, self.providers)
 
     def aero_body(self, env: Env, cg_shift_in=(0.0, 0.0, 0.0)):
         """Aerodynamic force (lbf, body axes) and moment about the cg (lbf ft), each (3, N)."""
@@ -283,13 +284,17 @@ def _cross(r, F):
 
 
 class _Providers(dict):
-    """Lazy property providers of one model (a mapping name -> fn(env))."""
+    """Lazy property providers of one model (a mapping name -> fn(env)), each resolved once."""
 
     def __init__(self, model: JSBSimModel):
         super().__init__()
         self.m = model
 
     def __missing__(self, name):
+        self[name] = fn = self._resolve(name)
+        return fn
+
+    def _resolve(self, name):
         m = self.m
         if name in m.functions:
             return m.functions[name]
@@ -315,10 +320,11 @@ class _Providers(dict):
 def _builtin(m: JSBSimModel, env: Env, name: str):
     """JSBSim's FCS properties that exist without a component: positions (rad and deg linked,
     norm separate, mag = absolute value), commands 0, throttle position = command."""
+    known = lambda p: p in env.values or p in m.writers  # noqa: E731
     for s in SURFACES:
-        if name == f"fcs/{s}-pos-rad" and f"fcs/{s}-pos-deg" in (set(env.values) | set(m.writers)):
+        if name == f"fcs/{s}-pos-rad" and known(f"fcs/{s}-pos-deg"):
             return env.get(f"fcs/{s}-pos-deg") * (math.pi / 180.0)
-        if name == f"fcs/{s}-pos-deg" and f"fcs/{s}-pos-rad" in (set(env.values) | set(m.writers)):
+        if name == f"fcs/{s}-pos-deg" and known(f"fcs/{s}-pos-rad"):
             return env.get(f"fcs/{s}-pos-rad") * (180.0 / math.pi)
         if name.startswith(f"fcs/mag-{s}-pos-"):
             return np.abs(env.get(name.replace("fcs/mag-", "fcs/")))
