@@ -47,3 +47,24 @@ def test_table_is_multilinear_of_clamped_keys(dims):
     keys = [rng.uniform(b[0] - 0.3, b[-1] + 0.3, 5000) for b in bps]
     ref = RegularGridInterpolator(bps, data)(np.stack([np.clip(k, b[0], b[-1]) for k, b in zip(keys, bps)], axis=1))
     assert np.max(np.abs(table(*keys) - ref)) <= 1e-12 * np.max(np.abs(data))
+
+
+def test_a_product_with_a_zero_factor_skips_its_table(tmp_path):
+    """A factor exactly 0 over the batch (a retracted speedbrake) gives 0 without its table; any
+    other value gives JSBSim's left-to-right product."""
+    from aeset.engine.jsbsim.functions import Env, compile_function
+    from aeset.engine.jsbsim.xml import parse
+
+    f = tmp_path / "f.xml"
+    f.write_text("<function><product><property>aero/qbar-psf</property><property>fcs/speedbrake-pos-rad</property>"
+                 "<table><independentVar>aero/alpha-rad</independentVar><tableData> 0 1.5  1 -2.5 </tableData></table>"
+                 "</product></function>")
+    e = compile_function(parse(f))
+    table = e.subs[2].table
+    calls = []
+    table._interpolate = lambda cells: calls.append(1) or Table._interpolate(table, cells)   # counts its lookups
+    alpha, qbar = np.array([0.1, 0.5, 0.9]), np.array([100.0, 200.0, 300.0])
+    zero = e(Env(3, {"aero/alpha-rad": alpha, "aero/qbar-psf": qbar, "fcs/speedbrake-pos-rad": 0.0}, {}))
+    assert np.array_equal(zero, np.zeros(3)) and not calls
+    out = e(Env(3, {"aero/alpha-rad": alpha, "aero/qbar-psf": qbar, "fcs/speedbrake-pos-rad": 0.7}, {}))
+    assert calls and np.array_equal(out, qbar * 0.7 * (1.5 + (-2.5 - 1.5) * alpha))

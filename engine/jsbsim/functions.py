@@ -188,6 +188,28 @@ def _fold(op):
     return make
 
 
+def _product(args):
+    """JSBSim's product, left to right; a factor that is exactly 0 for the whole batch (a retracted
+    speedbrake's position, a constant 0) gives 0 without evaluating the tables it multiplies
+    (every table value is finite): the f16's four speedbrake terms were a quarter of its loads."""
+    fns = [a.fn for a in args]
+    cheap = [k for k, a in enumerate(args) if a.table is None]
+    if len(cheap) == len(args):
+        return _fold(np.multiply)(args)
+
+    def fn(env):
+        vals = [None] * len(fns)
+        for k in cheap:
+            v = vals[k] = fns[k](env)
+            if (v.ndim == 0 and v == 0.0) if type(v) is np.ndarray else v == 0.0:   # a scalar 0
+                return np.zeros(env.n)
+        v = vals[0] if vals[0] is not None else fns[0](env)
+        for k in range(1, len(fns)):
+            v = v * (vals[k] if vals[k] is not None else fns[k](env))
+        return v
+    return fn
+
+
 def _unary(f):
     def make(args):
         a = args[0].fn
@@ -249,7 +271,7 @@ def _interpolate1d(args):
 
 
 OPS = {
-    "sum": (_fold(np.add), 1), "difference": (_fold(np.subtract), 1), "product": (_fold(np.multiply), 1),
+    "sum": (_fold(np.add), 1), "difference": (_fold(np.subtract), 1), "product": (_product, 1),
     "quotient": (_binary(_quotient), 2), "pow": (_binary(np.power), 2), "atan2": (_binary(np.arctan2), 2),
     "sqrt": (_unary(np.sqrt), 1), "exp": (_unary(np.exp), 1), "abs": (_unary(np.abs), 1),
     "sin": (_unary(np.sin), 1), "cos": (_unary(np.cos), 1), "tan": (_unary(np.tan), 1),
