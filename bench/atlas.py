@@ -14,6 +14,9 @@ Prints the four times and, against the serial run of the same process:
   CPU time grows with the machine's load (the same code's task, the tree of 2026-12-14, took
   0.25 s wall at load 1.3 then and 0.78-0.89 s CPU at load 6 on 2026-12-19), so two runs a minute
   apart can differ by more than Dask costs;
+- a task's own CPU (its thread's) in each run, and the ratios 2 workers / 1 worker and 2 plain
+  processes / serial: what running two busy processes on the 2 cores costs each task, Dask or not
+  (on an idle machine; at load 4-9 on 2026-12-19 they ranged from 0.90 to 1.30, set by the other load);
 - the ceilings: the granularity (9 tasks on 2 workers run in 5 rounds, so with equal tasks no
   schedule beats 9/5 = 1.8x; from the serial run's own task times, the best greedy, longest-first,
   schedule on 2 workers) and the CPU time (serial CPU / half the 2-worker run's CPU: perfect
@@ -71,7 +74,7 @@ def main(write_readme: bool, repeat: int = 3) -> dict:
     print(f"{time.strftime('%Y-%m-%d %H:%M:%S UTC', time.gmtime())}; {os.cpu_count()} cores; load average "
           + ", ".join(f"{x:.2f}" for x in os.getloadavg()) + "; serial BLAS threads "
           + os.environ["OPENBLAS_NUM_THREADS"], flush=True)
-    runs, cpu, own, durations = {}, {}, {}, None
+    runs, cpu, own, task_cpu, durations = {}, {}, {}, {}, None
     for rep in range(repeat):  # interleaved, the best of each kept: the machine's other load is the noise
         for label, kw in (("serial", {"serial": True}), ("1 worker", {"workers": 1}), ("2 workers", {"workers": 2}),
                           ("2 plain", {"plain": 2})):
@@ -87,8 +90,11 @@ def main(write_readme: bool, repeat: int = 3) -> dict:
             cpu[label] = min(cpu.get(label, float("inf")), c)
             if hasattr(r, "dask_cpu"):  # Dask's own CPU a task, and as a fraction of the tasks' own CPU in that run
                 own[label] = min(own.get(label, (float("inf"),)), (r.dask_cpu / n, r.dask_cpu / sum(r.task_cpu_seconds)))
+            task_cpu[label] = min(task_cpu.get(label, float("inf")), r.own_task_cpu if hasattr(r, "own_task_cpu") else c)
             print(f"{label:>9}: {r.seconds:6.2f} s ({r.startup_seconds:5.2f} s start, {phase:6.2f} s tasks); "
                   f"CPU {c:6.2f} s; load {load:.2f}", flush=True)
+            if hasattr(r, "cpu_note"):
+                print(r.cpu_note, flush=True)
     t_serial = runs["serial"].seconds
     t_task = t_serial / n
     phase1 = runs["1 worker"].seconds - runs["1 worker"].startup_seconds
@@ -102,6 +108,11 @@ def main(write_readme: bool, repeat: int = 3) -> dict:
           f"2 workers {cpu['2 workers']:.2f} s, 2 plain processes {cpu['2 plain']:.2f} s; Dask's own CPU (outside the "
           f"tasks' threads) {1000 * cpu_overhead:.1f} ms a task = {100 * cpu_fraction:.1f} % of the tasks' own CPU on 1 "
           f"worker, {1000 * own['2 workers'][0]:.1f} ms = {100 * own['2 workers'][1]:.1f} % on 2")
+    # the tasks' own CPU (their threads) on each: two busy processes on the 2 cores cost each task more
+    # CPU than one does, Dask or not (the machine's share of the CPU ceiling below)
+    print("a task's own CPU: " + ", ".join(f"{k} {1000 * v / n:.0f} ms" for k, v in task_cpu.items())
+          + f"; 2 workers / 1 worker {task_cpu['2 workers'] / task_cpu['1 worker']:.2f}, "
+          f"2 plain / serial {task_cpu['2 plain'] / task_cpu['serial']:.2f}")
     print(f"serial task {t_task:.3f} s; per-task overhead on Dask {1000 * overhead:.1f} ms = "
           f"{100 * overhead / t_task:.1f} % of a task (aim <= 10 %)")
     # what 2 workers could reach on 2 otherwise idle cores, from CPU time alone: the serial CPU over
@@ -132,6 +143,7 @@ def main(write_readme: bool, repeat: int = 3) -> dict:
            "cpu_s": {k: round(v, 3) for k, v in cpu.items()}, "cpu_overhead_s": round(cpu_overhead, 4),
            "cpu_overhead_fraction": round(cpu_fraction, 4),
            "cpu_overhead_2_workers_s": round(own["2 workers"][0], 4),
+           "task_cpu_s": {k: round(v / n, 4) for k, v in task_cpu.items()},
            "plain_2_s": round(runs["2 plain"].seconds, 3), "speedup_2_plain": round(speedup_plain, 3),
            "cpu_speedup_2_workers": round(cpu_speedup, 3), "granularity_speedup_2_workers": round(grain_speedup, 3),
            "serial_task_s": [round(t, 3) for t in durations],
@@ -176,10 +188,10 @@ def _run(atlas, cache, kw):
         cluster.close()
     r.seconds += start  # as `aeset atlas` starts its LocalCluster inside the run
     r.startup_seconds += start
-    tasks_cpu = sum(r.task_cpu_seconds)
+    tasks_cpu = r.own_task_cpu = sum(r.task_cpu_seconds)
     r.dask_cpu = (c1 - c0) + (w1 - w0 - tasks_cpu)
-    print(f"           CPU: this process (client, scheduler, nannies) {c1 - c0:.2f} s, workers {w1 - w0:.2f} s, "
-          f"of which the tasks' own threads {tasks_cpu:.2f} s: Dask's own {r.dask_cpu:.2f} s")
+    r.cpu_note = (f"           CPU: this process (client, scheduler, nannies) {c1 - c0:.2f} s, workers {w1 - w0:.2f} s, "
+                  f"of which the tasks' own threads {tasks_cpu:.2f} s: Dask's own {r.dask_cpu:.2f} s")
     return r, (c1 - c0) + (w1 - w0)
 
 
