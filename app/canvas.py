@@ -1,4 +1,5 @@
-"""The page's canvas, set up once per tab: its lights and the drawing passes it does not need.
+"""The page's canvas: set up once per tab (its lights, the drawing passes it does not need), and
+where the camera stands to frame a section in it (``camera_for``).
 
 Markers are flat shapes lit by one white ambient light (no directional lights: the same colour
 from every view); ``style.scene_color`` gives the mesh colour that viser's lighting and tone
@@ -17,9 +18,15 @@ script does nothing and the page draws as before.
 """
 from __future__ import annotations
 
+import math
+
+import numpy as np
 from viser import _messages
 
+from . import scene
 from .style import SCENE_AMBIENT
+
+PANEL_PX = 336  # viser's medium control panel (20 em of 16 px) and its margin
 
 MATERIAL = "toon3"  # the marker and surface meshes' material (see the module docstring)
 
@@ -50,4 +57,50 @@ def configure(client) -> None:
     client._websock_connection.queue_message(_messages.RunJavascriptMessage(source=HIDE_BACKGROUND_JS))
 
 
-__all__ = ["configure", "MATERIAL", "HIDE_BACKGROUND_JS"]
+CAMERA_VIEWS = ("reset", "top", "side")
+# directions from the look point to the camera for a stack (reset: oblique) and a side view
+_DIRECTIONS = {"reset": (0.62, -0.55, 0.56), "side": (0.0, -1.0, 0.06), "top": (0.0, -0.02, 1.0)}
+
+
+def camera_for(lay: scene.Layout, width: float, height: float, fov: float, kind: str = "reset"):
+    """(position, look_at) showing the section (with its tick labels and title) in the
+    canvas part left of the panel: ``width`` x ``height`` CSS pixels, vertical ``fov`` (rad).
+    ``kind``: 'reset' (a section from above, a little from the front; a stack oblique),
+    'top' (straight down) or 'side' (along the second axis: a stack's layers edge-on)."""
+    if kind not in CAMERA_VIEWS:
+        raise ValueError(f"unknown view {kind!r}; one of {', '.join(CAMERA_VIEWS)}")
+    free = max(width - PANEL_PX, 0.45 * width)  # a very narrow page: the panel covers more
+    ext = lay.extent
+    # what must be seen around the grid: tick labels and axis titles left and below, the
+    # title above, layer labels right of a stack
+    x0, x1 = -0.35 * ext, 1.08 * ext + (0.35 * ext if lay.layers > 1 else 0.0)
+    y0, y1 = -0.3 * ext, 1.18 * ext
+    half_v = math.tan(fov / 2)
+    half_h = half_v * free / height  # the free part's half-width per unit distance
+    zc = lay.z(lay.layers - 1) / 2
+    if lay.layers == 1 and kind != "side":
+        tilt = 0.18 if kind == "reset" else 0.02  # a little from the front: the labels stay readable
+        dist = max((y1 - y0) / 2 / half_v, (x1 - x0) / 2 / half_h) * 1.05
+        cx, cy = (x0 + x1) / 2, (y0 + y1) / 2
+        # shift the look point right by half the panel's width (in scene units at the plane)
+        px_per_unit = (height / 2) / (dist * half_v)
+        cx += (width - free) / 2 / px_per_unit
+        look = (cx, cy, zc)
+        pos = (cx, cy - tilt * dist, zc + dist * math.cos(math.asin(tilt)))
+        return pos, look
+    diag = math.hypot(x1 - x0, y1 - y0) / 2
+    dist = max(diag / half_h, (diag + lay.z(lay.layers - 1)) / half_v) * 0.72
+    cx, cy = (x0 + x1) / 2, (y0 + y1) / 2
+    px_per_unit = (height / 2) / (dist * half_v)
+    d = np.array(_DIRECTIONS[kind], dtype=float)
+    d /= np.linalg.norm(d)
+    look = np.array([cx, cy, zc])
+    # move along the screen's right direction by half the panel's width
+    right = np.cross(-d, [0.0, 0.0, 1.0])
+    right /= np.linalg.norm(right)
+    look = look + right * (width - free) / 2 / px_per_unit
+    pos = look + d * dist
+    return tuple(pos), tuple(look)
+
+
+__all__ = ["configure", "MATERIAL", "HIDE_BACKGROUND_JS", "camera_for", "CAMERA_VIEWS", "PANEL_PX"]

@@ -37,8 +37,8 @@ def legend_html(present: dict[str, int] | None = None, *, boundary: bool = False
     rows.append(f"<span style='display:inline-block;min-width:48%;font-size:12px'>"
                 f"{UNATTAINABLE.svg()} unattainable{n}</span>")
     if detail == "coarse":
-        rows.append(f"<div style='{_SMALL}'>dense grid: in the scene a disc is drawn as a hexagon and a ring "
-                    f"as a hexagonal ring</div>")
+        rows.append(f"<div style='{_SMALL}'>dense grid: in the scene a ring is drawn as a hexagonal ring, and discs, "
+                    f"diamonds and squares as flat sprites that face the viewer</div>")
     if boundary:
         rows.append("<div style='font-size:12px;margin-top:2px'>boundary, limited by: " + " ".join(
             f"<span style='color:{rgb(c)}'>&#9632; {k}</span>" for k, c in LIMIT_COLORS.items()) + "</div>")

@@ -30,6 +30,9 @@ def refill(handle, m: scene.MarkerSet, r: float, before: np.ndarray | None = Non
     n = len(m.positions)
     if before is not None and before.shape == m.positions.shape and np.array_equal(before, m.positions):
         return
+    if hasattr(handle, "point_shape"):  # sprites (a dense grid's discs, diamonds, squares)
+        handle.points = m.positions.astype(np.float32)
+        return
     if hasattr(handle, "batched_positions"):  # instanced
         handle.batched_wxyzs = np.tile([1.0, 0, 0, 0], (n, 1)).astype(np.float32)
         handle.batched_scales = np.full(n, r, dtype=np.float32)

@@ -96,6 +96,20 @@ GLYPHS: dict[str, Glyph] = {
 }
 
 
+# On a dense grid ('coarse') the glyphs that a point sprite draws exactly are drawn as sprites
+# (one vertex a marker instead of a mesh's triangles): glyph -> (viser point shape, the
+# sprite's point size in marker radii; viser draws a sprite two point sizes wide).  The
+# square glyph's corners are 0.99 radii out, so its half-side is 0.7 radii.  A sprite faces
+# the viewer: seen obliquely it stays a circle, diamond or square (the legend says so).
+SPRITES: dict[str, tuple[str, float]] = {"disc": ("circle", 1.0), "diamond": ("diamond", 1.0), "square": ("square", 0.7)}
+
+
+def marker_sprite(glyph: str, detail: str = "fine") -> tuple[str, float] | None:
+    """(point shape, point size in marker radii) if ``glyph`` is drawn as a point sprite at
+    ``detail``, else None (a mesh, ``marker_mesh``)."""
+    return SPRITES.get(glyph) if detail == "coarse" else None
+
+
 @dataclass(frozen=True)
 class ClassStyle:
     key: str  # the engine's class key (StabilityClass.key)
@@ -270,4 +284,4 @@ def glyph_svg(glyph: str, color, size: int = 16) -> str:
 
 __all__ = ["MODE_COLORS", "HQ_COLORS", "scene_color", "scene_mesh_color", "drawn_color", "SCENE_AMBIENT", "CLASS_STYLE", "ClassStyle", "GLYPHS", "Glyph", "UNATTAINABLE",
            "LINE_COLOR", "FRAME_COLOR", "LIMIT_COLORS", "EVENT_STYLE", "CURVE_STYLE", "class_style", "limit_group",
-           "marker_mesh", "DETAILS", "glyph_svg", "rgb"]
+           "marker_mesh", "marker_sprite", "SPRITES", "DETAILS", "glyph_svg", "rgb"]

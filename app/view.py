@@ -9,7 +9,8 @@ and viser's callback threads never replace handles at once.
 
 Drawing cost.  Orbiting in software WebGL (no GPU) costs about the triangles drawn plus the
 pixels shaded, and a translucent mesh costs twice an opaque one, so (``bench/app_orbit.py``): markers
-are opaque, with fewer triangles on a dense grid (``scene.Layout.detail``); a stack's layers other
+are opaque, with fewer triangles on a dense grid (``scene.Layout.detail``: there discs, diamonds and
+squares are point sprites, ``style.SPRITES``); a stack's layers other
 than the highlighted one are one point cloud each (a dot per point, narrower than a glyph, its
 class colour washed towards white by the Faint slider) instead of glyph meshes; lines
 have a thickness in screen pixels (world-unit lines get a second, antialiasing pass); the
@@ -17,11 +18,11 @@ surfaces are simplified (``surfaces.cluster``); ``refill_faint`` refills a layer
 use ``canvas.MATERIAL`` and the canvas skips viser's unused background pass (``canvas.configure``).
 
 Camera: the section is framed in the part of the canvas that the panel leaves free (the
-panel floats over the right ``PANEL_PX`` pixels), from the canvas size the browser reports.
+panel floats over the right ``PANEL_PX`` pixels), from the canvas size the browser reports
+(``canvas.camera_for``).
 """
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -29,10 +30,10 @@ import numpy as np
 from aeset.engine.section import Section
 
 from . import canvas, live_scene, scene
-from .style import (CURVE_STYLE, FRAME_COLOR, LIMIT_COLORS, LINE_COLOR, UNATTAINABLE, marker_mesh,
+from .canvas import CAMERA_VIEWS, PANEL_PX, camera_for
+from .style import (CURVE_STYLE, FRAME_COLOR, LIMIT_COLORS, LINE_COLOR, UNATTAINABLE, marker_mesh, marker_sprite,
                     scene_color, scene_mesh_color)
 
-PANEL_PX = 336  # viser's medium control panel (20 em of 16 px) and its margin
 FAINT = 0.25  # how much of its class colour a dot of a stack's other layers keeps (the rest white)
 FAINT_DOT = 0.8  # a faint dot's point_size in marker radii: viser draws it 2 point sizes (1.6 radii) wide
 # the square behind a marker whose point has another equilibrium, in marker radii: viser draws a
@@ -186,12 +187,18 @@ class View:
             self.level_handles[variable] = hs
         return self.level_handles[variable]
     def _markers(self, name: str, m, r: float):
-        """One class's markers on one layer.  'merged' (the default): one plain mesh holding
+        """One class's markers on one layer.  On a dense grid a disc, diamond or square class is
+        one point cloud of sprites.  Otherwise 'merged' (the default): one plain mesh holding
         every marker's triangles, placed here; 'batched': one instanced mesh.  In software
         WebGL the plain mesh orbits faster (bench/app_orbit.py): no per-instance work per frame."""
+        sc = self.client.scene
+        sprite = marker_sprite(m.glyph, m.detail)
+        if sprite is not None:  # a dense grid: one point sprite a marker (style.SPRITES)
+            shape, size = sprite
+            return sc.add_point_cloud(name, m.positions.astype(np.float32), m.color, point_size=size * r,
+                                      point_shape=shape, point_shading="flat", precision="float32")
         v, f = marker_mesh(m.glyph, m.detail)
         n = len(m.positions)
-        sc = self.client.scene
         if self.marker_mode == "batched":
             return sc.add_batched_meshes_simple(
                 name, v, f, np.tile([1.0, 0, 0, 0], (n, 1)), m.positions, batched_scales=np.full(n, r),
@@ -349,52 +356,6 @@ class View:
                     "/aeset/line/points", pos[att].astype(np.float32), LINE_COLOR, point_size=0.45 * r,
                     point_shape="circle", point_shading="flat", visible=visible))
         return bool(self.line_handles)
-
-
-CAMERA_VIEWS = ("reset", "top", "side")
-# directions from the look point to the camera for a stack (reset: oblique) and a side view
-_DIRECTIONS = {"reset": (0.62, -0.55, 0.56), "side": (0.0, -1.0, 0.06), "top": (0.0, -0.02, 1.0)}
-
-
-def camera_for(lay: scene.Layout, width: float, height: float, fov: float, kind: str = "reset"):
-    """(position, look_at) showing the section (with its tick labels and title) in the
-    canvas part left of the panel: ``width`` x ``height`` CSS pixels, vertical ``fov`` (rad).
-    ``kind``: 'reset' (a section from above, a little from the front; a stack oblique),
-    'top' (straight down) or 'side' (along the second axis: a stack's layers edge-on)."""
-    if kind not in CAMERA_VIEWS:
-        raise ValueError(f"unknown view {kind!r}; one of {', '.join(CAMERA_VIEWS)}")
-    free = max(width - PANEL_PX, 0.45 * width)  # a very narrow page: the panel covers more
-    ext = lay.extent
-    # what must be seen around the grid: tick labels and axis titles left and below, the
-    # title above, layer labels right of a stack
-    x0, x1 = -0.35 * ext, 1.08 * ext + (0.35 * ext if lay.layers > 1 else 0.0)
-    y0, y1 = -0.3 * ext, 1.18 * ext
-    half_v = math.tan(fov / 2)
-    half_h = half_v * free / height  # the free part's half-width per unit distance
-    zc = lay.z(lay.layers - 1) / 2
-    if lay.layers == 1 and kind != "side":
-        tilt = 0.18 if kind == "reset" else 0.02  # a little from the front: the labels stay readable
-        dist = max((y1 - y0) / 2 / half_v, (x1 - x0) / 2 / half_h) * 1.05
-        cx, cy = (x0 + x1) / 2, (y0 + y1) / 2
-        # shift the look point right by half the panel's width (in scene units at the plane)
-        px_per_unit = (height / 2) / (dist * half_v)
-        cx += (width - free) / 2 / px_per_unit
-        look = (cx, cy, zc)
-        pos = (cx, cy - tilt * dist, zc + dist * math.cos(math.asin(tilt)))
-        return pos, look
-    diag = math.hypot(x1 - x0, y1 - y0) / 2
-    dist = max(diag / half_h, (diag + lay.z(lay.layers - 1)) / half_v) * 0.72
-    cx, cy = (x0 + x1) / 2, (y0 + y1) / 2
-    px_per_unit = (height / 2) / (dist * half_v)
-    d = np.array(_DIRECTIONS[kind], dtype=float)
-    d /= np.linalg.norm(d)
-    look = np.array([cx, cy, zc])
-    # move along the screen's right direction by half the panel's width
-    right = np.cross(-d, [0.0, 0.0, 1.0])
-    right /= np.linalg.norm(right)
-    look = look + right * (width - free) / 2 / px_per_unit
-    pos = look + d * dist
-    return tuple(pos), tuple(look)
 
 
 __all__ = ["View", "ViewOptions", "camera_for", "CAMERA_VIEWS", "PANEL_PX"]

@@ -15,15 +15,16 @@ dots, the tick labels and the title):
   ``draw_last``): the view below with every marker mesh given the glyphs of then (a polygon
   fanned from its centre: a disc 12 triangles, a ring 24, on any grid), a stack's faint dots
   their size of then and the curves through every vertex;
-- 'prev': the explorer's view as it was before its meshes took the toon material and the
-  background quad was hidden (drawn here by ``draw_prev``: the view below, its meshes
-  given the standard material, viser's background-image quad drawn);
+- 'prev': the explorer's view as it was before its meshes took the toon material, the
+  background quad was hidden and a dense grid's discs, diamonds and squares became sprites
+  (drawn here by ``draw_prev``: the view below, its meshes given the standard material, those
+  sprites drawn as coarse meshes, viser's background-image quad drawn);
 - 'now': the explorer's own view (``app/view.py``): opaque glyph meshes on the highlighted
   layer (convex glyphs fanned from a corner; coarse meshes on a dense grid, ``scene.Layout.detail``),
   one point cloud of washed dots per other layer, lines in screen pixels, the curves and the
   surfaces simplified and the attainability surface coloured by its limiting variable; the
-  meshes in the toon material and viser's unused background-image quad not drawn
-  (``app/canvas.py``).
+  meshes in the toon material, on a dense grid the discs, diamonds and squares point sprites
+  (``style.SPRITES``), and viser's unused background-image quad not drawn (``app/canvas.py``).
 
 The ways other than 'now' draw the background quad (as the explorer did then) and give
 meshes the standard material.
@@ -203,12 +204,25 @@ def background(tab, shown: bool) -> None:
     tab.page.evaluate(BACKGROUND_JS, shown)
 
 
-def standard_material(session) -> None:
-    """The view's marker and surface meshes in three.js's standard material (as before the toon)."""
+def standard_material(session, sec) -> None:
+    """The view's marker and surface meshes in three.js's standard material (as before the toon),
+    a dense grid's sprite classes (``style.SPRITES``) as the coarse meshes they were before."""
+    from aeset.app import live_scene, scene
+    from aeset.app.style import scene_mesh_color
+
     view = session.view
+    r = view.layout.marker_radius
     with session.client.atomic():
-        for d in view.layers:
-            for h in d["classes"]:
+        for k, d in enumerate(view.layers):
+            sets = {f"/aeset/L{k}/{m.key}": m for m in scene.class_markers(sec, view.layout, k)}
+            for i, h in enumerate(d["classes"]):
+                if hasattr(h, "point_shape"):
+                    name, visible, m = h.name, h.visible, sets[h.name]
+                    h.remove()
+                    verts, faces = live_scene.merged_geometry(m, r)
+                    h = d["classes"][i] = session.client.scene.add_mesh_simple(
+                        name, verts, faces, color=scene_mesh_color(m.color), side="double", flat_shading=True,
+                        cast_shadow=False, receive_shadow=False, visible=visible)
                 h.material = "standard"
         for h in view.boundaries:
             if hasattr(h, "material"):
@@ -219,7 +233,7 @@ def draw_prev(session, sec, title: str) -> list:
     """The scene of ``sec`` as the explorer drew it before the toon material (the background
     quad is drawn by the caller)."""
     session.show(sec, title)
-    standard_material(session)
+    standard_material(session, sec)
     return []
 
 
@@ -230,7 +244,7 @@ def draw_last(session, sec, title: str) -> list:
     from aeset.app.style import CURVE_STYLE
 
     session.show(sec, title)
-    standard_material(session)
+    standard_material(session, sec)
     view = session.view
     lay = view.layout
     r = lay.marker_radius

@@ -54,7 +54,7 @@ def test_other_layers_are_washed_dots_and_the_highlighted_layer_glyphs(stack_tab
         want = np.array([_washed(CLASS_STYLE[StabilityClass(int(c)).key].color, view.options.faint) for c in cls])
         np.testing.assert_array_equal(h.colors, want)
     # no marker mesh is translucent
-    assert all(h.opacity is None for d in view.layers for h in d["classes"])
+    assert all(getattr(h, "opacity", None) is None for d in view.layers for h in d["classes"])
     # the Faint slider recolours the dots in place (the same handles)
     k1 = (k0 + 1) % len(view.layers)
     h = view.layers[k1]["faint"]
@@ -88,3 +88,43 @@ def test_layer_points_match_the_class_markers(ab_section_30x24):
         for p in m.positions[:: max(1, len(m.positions) // 7)]:
             n = np.flatnonzero(np.all(np.abs(pos - p) < 1e-9, axis=1))
             assert len(n) == 1 and tuple(cols[n[0]]) == m.color
+
+
+def test_a_dense_grid_draws_discs_diamonds_and_squares_as_sprites(tab):
+    """On a grid of more than COARSE_POINTS points along an axis, a disc, diamond or square
+    class is one point cloud of sprites (style.SPRITES: their shape, two point sizes wide, the
+    glyph's width), one sprite at each of its grid points in the class colour; the other
+    classes stay coarse meshes.  A live step refills a sprite cloud in place."""
+    from aeset.app import live_scene
+    from aeset.app.style import SPRITES, marker_mesh
+    from aeset.engine.compute import AxisSpec, SectionSpec, compute
+    from aeset.engine.units import DEG
+
+    client, s = tab
+    n = scene.COARSE_POINTS + 1
+    dense = compute(SectionSpec("f16-sl", "reduced", ("alpha", "beta", "omega_v"),
+                                (AxisSpec("alpha", -10 * DEG, 45 * DEG, n), AxisSpec("beta", -5 * DEG, 5 * DEG, 2)),
+                                fixed=(("omega_v", 0.0),)))
+    with s.lock:
+        s.show(dense, "dense")
+    view = s.view
+    lay = view.layout
+    r = lay.marker_radius
+    handles = {h.name: h for h in view.layers[0]["classes"]}
+    sets = scene.class_markers(dense, lay, 0)
+    assert {m.glyph for m in sets} & set(SPRITES) and {m.glyph for m in sets} - set(SPRITES)  # both kinds
+    for m in sets:
+        h = handles[f"/aeset/L0/{m.key}"]
+        if m.glyph in SPRITES:
+            shape, size = SPRITES[m.glyph]
+            assert (h.point_shape, h.point_size) == (shape, pytest.approx(size * r, rel=1e-9))
+            np.testing.assert_allclose(h.points, m.positions, atol=1e-6)
+            assert tuple(np.asarray(h.colors).reshape(-1, 3)[0]) == CLASS_STYLE[m.key].color
+        else:
+            assert not hasattr(h, "point_shape")
+            assert len(h.faces) == len(m.positions) * len(marker_mesh(m.glyph, "coarse")[1])
+    m = next(m for m in sets if m.glyph in SPRITES)
+    h = handles[f"/aeset/L0/{m.key}"]
+    fewer = scene.MarkerSet(m.key, m.name, m.glyph, m.color, m.positions[:2] + [0.01, 0.0, 0.0], m.indices[:2], m.detail)
+    live_scene.refill(h, fewer, r)
+    np.testing.assert_allclose(h.points, fewer.positions, atol=1e-6)

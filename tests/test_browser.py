@@ -19,6 +19,7 @@ from aeset.engine.status import Status
 from aeset.app.studio import ShotError, Studio, decode_png, find_chromium, marker_pixels
 from aeset.app.chain import point_text
 from aeset.engine.units import DEG
+from aeset.app.style import CLASS_STYLE
 
 IN_CI = os.environ.get("CI", "").strip().lower() in ("1", "true", "yes")
 EDIT_PAUSE = 0.2  # viser's 50 ms GUI throttle keeps only the latest message: pause between edits
@@ -448,22 +449,19 @@ def test_a_cancelled_computation_is_never_shown(tab):
     tab.page.get_by_role("button", name="Cancel").wait_for(state="hidden", timeout=1_000)
 
 
-def test_markers_are_drawn_in_their_legend_colours(tab):
-    """Issue 11.7.  Before: drawn saddles (153, 98, 3) against the legend's (217, 95, 2),
-    stable (33, 131, 113) against (27, 158, 119) (viser's ACES tone mapping and linear
-    instance colours).  Now each class's markers are drawn within 20 (RGB distance) of the
-    legend colour, read from the canvas pixels at the projected marker positions."""
+def legend_colour_errors(tab) -> dict[str, float]:
+    """Per class of the shown section (3 markers or more): the median over its markers of the
+    RGB distance from the legend colour to the nearest pixel within 2 px of the marker's
+    projected position (a ring's at 0.8 r out, on its band)."""
     from aeset.app import scene
     from aeset.app.studio import project
     from aeset.app.style import CLASS_STYLE
 
-    choose(tab, "Paper preset", "f16-fig6b")
-    wait_until(lambda: tab.session.section_source == "bundled section f16-fig6b", 15, "f16-fig6b")
     rgb = decode_png(tab.wait_rendered(30)).astype(float)
     sec = tab.session.section
     lay = scene.layout_for(sec)
     ox, oy = tab.canvas_origin()
-    checked = 0
+    out = {}
     for m in scene.class_markers(sec, lay):
         if len(m.positions) < 3:
             continue
@@ -475,9 +473,34 @@ def test_markers_are_drawn_in_their_legend_colours(tab):
             win = rgb[max(yi - 2, 0):yi + 3, max(xi - 2, 0):xi + 3].reshape(-1, 3)
             if len(win):
                 best.append(np.min(np.linalg.norm(win - want, axis=1)))
-        assert np.median(best) <= 20, (m.key, np.median(best))
-        checked += 1
-    assert checked >= 3
+        out[m.key] = float(np.median(best))
+    return out
+
+
+def test_markers_are_drawn_in_their_legend_colours(tab):
+    """Issue 11.7.  Before: drawn saddles (153, 98, 3) against the legend's (217, 95, 2),
+    stable (33, 131, 113) against (27, 158, 119) (viser's ACES tone mapping and linear
+    instance colours).  Now each class's markers are drawn within 20 (RGB distance) of the
+    legend colour, read from the canvas pixels at the projected marker positions; on a dense
+    grid the discs, diamonds and squares, drawn there as point sprites (style.SPRITES), too."""
+    from aeset.app.style import SPRITES
+    from aeset.engine.compute import AxisSpec, SectionSpec, compute
+
+    choose(tab, "Paper preset", "f16-fig6b")
+    wait_until(lambda: tab.session.section_source == "bundled section f16-fig6b", 15, "f16-fig6b")
+    err = legend_colour_errors(tab)
+    assert len(err) >= 3 and max(err.values()) <= 20, err
+    dense = compute(SectionSpec("f16-sl", "reduced", ("alpha", "beta", "omega_v"),
+                                (AxisSpec("alpha", -10 * DEG, 45 * DEG, 80), AxisSpec("beta", -20 * DEG, 20 * DEG, 30)),
+                                fixed=(("omega_v", 0.0),)))
+    with tab.session.lock:
+        tab.session.show(dense, "dense", sync_form=True)
+    err = legend_colour_errors(tab)
+    glyphs = {k: CLASS_STYLE[k].glyph for k in err}
+    sprites = {k: e for k, e in err.items() if glyphs[k] in SPRITES}
+    # (the meshes' thin bars and bands, about a pixel wide at this size, blend with the white
+    # around them: their colour is checked on the grid above)
+    assert sprites and max(sprites.values()) <= 20, err
 
 
 def test_layout_at_1024x700_frames_the_section_and_shows_the_point_first(studio):
