@@ -158,7 +158,16 @@ class Table:
             index = index + cells[k][0] * self.strides[k]
         take = self.flat.take
         vals = [take(index + off) if off else take(index) for off in self.offsets]
-        for k in reversed(self.live):
+        if type(index) is not np.ndarray or index.ndim == 0:   # scalar keys: scalar corners
+            for k in reversed(self.live):
+                t = cells[k][1]
+                vals = [a + (b - a) * t for a, b in zip(vals[0::2], vals[1::2])]
+            return vals[0]
+        for k in reversed(self.live):   # a + (b - a) t in b's own memory (b is a fresh gather or sum)
             t = cells[k][1]
-            vals = [a + (b - a) * t for a, b in zip(vals[0::2], vals[1::2])]
+            for a, b in zip(vals[0::2], vals[1::2]):
+                b -= a
+                b *= t
+                b += a
+            vals = vals[1::2]
         return vals[0]
