@@ -32,10 +32,10 @@ from aeset.engine.units import DEG, FT
 
 LBF = 4.4482216152605
 # from the default guesses (alpha 5 deg, throttle 0.5) steps of 0.2 of each range converge
-# every point of the grid in <= 7 iterations; the default 0.5 overshoots at 1-3 km.  Two points
-# have no equilibrium: they sit on the f16's leading-edge-flap switch (alpha 5 and 15 deg, a
-# jump in the flap schedule), Newton cycles across it and stops when an iterate returns to where
-# it was two steps before (engine/newton.py), after 7 iterations
+# every point of the grid in <= 7 iterations; the default 0.5 overshoots at 1-3 km.  (With
+# standard gravity, 9.80665 m/s^2, instead of JSBSim's at each altitude, two points have no
+# equilibrium: their trim needs the lift the f16's leading-edge-flap step jumps over at alpha
+# 5 or 15 deg; Newton cycles across it and stops after 7 iterations, tests/test_newton_cycles.py)
 OPTIONS = TrimOptions(max_step=0.2)
 
 
