@@ -4,7 +4,8 @@ Newton's map is deterministic: once an iterate repeats, the point cycles for as 
 as it is allowed and never converges.  Two cases: the textbook cubic x^3 - 2x + 2, whose Newton
 iteration from 0 cycles 0, 1, 0, 1 (a superattracting 2-cycle; from -2 it converges to the real
 root), and the f16's leading-edge-flap switch (the flap jumps from 0 to 15 deg at alpha = 5 deg,
-JSBSim f16.xml, fcs/lef-pos-rad), across which the loads jump at two of the bench's level trims.
+JSBSim f16.xml, fcs/lef-pos-rad), across which the loads jump at two level trims of the bench's
+grid flown in standard gravity (the bench itself takes JSBSim's gravity, where all of them trim).
 """
 from __future__ import annotations
 
@@ -65,7 +66,7 @@ def _level(ac, cases):
 
 def test_the_f16_flap_switch_stops_the_cycle(f16):
     # two of bench/jsbsim_trim.py's grid points (alt 1 + 9 i / 19 km, Mach 0.35 + 0.45 k / 19) whose
-    # level trim needs the lift the flap switch jumps over, and an ordinary one next to the first
+    # level trim in standard gravity needs the lift the flap switch jumps over, and an ordinary one
     h, m = np.linspace(1000.0, 10000.0, 20), np.linspace(0.35, 0.8, 20)
     cases = [(h[11], m[6]), (h[17], m[1]), (h[11], m[7])]
     b = _level(f16, cases)
