@@ -100,8 +100,10 @@ def warm_fill(grid, st, warm, options, progress, alternates: list, flood, multis
     if step:
         _keep_reasons(grid, st, warm, points[~st.attempted])
         return 0
-    # the coarse multi-start of a cold compute: islands, and the branch continuation would take
+    # the coarse multi-start of a cold compute: islands, and the branch continuation would take;
+    # each phase starts with a progress call, where a cancel (a newer live target) stops it
     sub = multistart_points
+    progress(int(np.sum(st.converged)), "multi-start")
     if sub.size:
         r = grid.solve(sub, None, options.for_multistart())
     else:
@@ -111,6 +113,7 @@ def warm_fill(grid, st, warm, options, progress, alternates: list, flood, multis
         st.store(sub[newly], {k: v[newly] for k, v in r.items()})
         flood(grid, st, points, options, progress, 0, None)
     rest = points[~st.attempted]
+    progress(int(np.sum(st.converged)), "default guesses")
     if rest.size:
         r2 = grid.solve(rest, None, options)
         st.store(rest, r2)
@@ -122,6 +125,7 @@ def warm_fill(grid, st, warm, options, progress, alternates: list, flood, multis
         diff = np.max(np.abs(r["z"][both] - st.z[sub[both]]) / grid.range, axis=1)
         far = sub[both][diff > 1e-4]
         zz_far = r["z"][both][diff > 1e-4]
+        progress(int(np.sum(st.converged)), "other branches")
         moved = _follow_continuation(grid, st, far, zz_far, warm_z, warm_ok, options, alternates, flood)
     return moved
 

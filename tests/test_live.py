@@ -151,3 +151,36 @@ def test_a_drag_steps_point_is_analysed_on_demand():
     # the drag step's trim is the exact one to its looser tolerance (warm.DRAG_TOL)
     np.testing.assert_allclose(A, exact["A"][idx], rtol=1e-4, atol=1e-6 * np.abs(A).max())
     np.testing.assert_allclose(B, exact["B"][idx], rtol=1e-4, atol=1e-6 * np.abs(B).max())
+
+
+def test_a_cancel_stops_the_exact_step_between_its_phases():
+    """A newer live target cancels the exact step; its phases (seeds, flood, multi-start, default
+    guesses, other branches) each start with a progress call, so a cancel set once the seeds are
+    solved stops it before any solve from default guesses (the multi-start's), even when no flood
+    wave reports progress in between (here a flood that does nothing)."""
+    import threading
+
+    from aeset.engine.compute import Grid, resolve_aircraft
+    from aeset.engine.flood import Cancelled, Progress, State, coarse_points
+    from aeset.engine.warm import warm_fill
+
+    prev = compute(BASE, boundaries=False)
+    spec = replace(BASE, mach=0.41)
+    grid = Grid(spec, resolve_aircraft(spec))
+    solves, orig = [], grid.solve
+
+    def recorded(idx, z0, options, jacobian_inverse=None):
+        solves.append("default" if z0 is None else "seeded")
+        return orig(idx, z0, options, jacobian_inverse)
+
+    grid.solve = recorded
+    cancel = threading.Event()
+
+    def cancel_after_seeds(fraction, message):
+        if message == "warm start":
+            cancel.set()  # as a slider message while the seeds were solved would
+
+    with pytest.raises(Cancelled):
+        warm_fill(grid, State(grid.P, grid.k), prev, spec.options, Progress(cancel_after_seeds, cancel, grid.P), [],
+                  lambda *a, **k: None, coarse_points(grid.shape))
+    assert solves == ["seeded"], solves
