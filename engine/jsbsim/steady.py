@@ -22,12 +22,16 @@ ITERATIONS = 60
 
 
 def solve_bracketed(f, lo, hi, rtol=1e-13):
-    """Roots of f (vectorised) in [lo, hi] by the Illinois method, lo, hi arrays (N,).
+    """Roots of f in [lo, hi] by the Illinois method, lo, hi arrays (N,).
 
-    Where f does not change sign on the grid the end with the smaller |f| is returned."""
+    ``f(x, rows)`` is the function at values ``x`` for the points ``rows`` (indices into the N
+    points, one a value): the grid search evaluates every point at all its grid values in one
+    call, then each iteration evaluates only the points whose bracket is still wider than
+    ``rtol`` (a point that has converged costs nothing more).  Where f does not change sign on
+    the grid the end with the smaller |f| is returned."""
     n = np.size(lo)
     xs = lo[None, :] * (hi / lo)[None, :] ** np.linspace(0.0, 1.0, GRID)[:, None]
-    fs = f(xs.ravel(), tile=GRID).reshape(GRID, n)
+    fs = f(xs.ravel(), np.tile(np.arange(n), GRID)).reshape(GRID, n)
     change = (fs[:-1] > 0) & (fs[1:] <= 0)
     idx = np.where(change.any(axis=0), GRID - 2 - np.argmax(change[::-1], axis=0), -1)
     cols = np.arange(n)
@@ -36,24 +40,26 @@ def solve_bracketed(f, lo, hi, rtol=1e-13):
     a, b = xs[i, cols], xs[i + 1, cols]
     fa, fb = fs[i, cols], fs[i + 1, cols]
     end = np.where(np.abs(fs[0]) < np.abs(fs[-1]), xs[0], xs[-1])
-    side = 0
+    side = np.zeros(n, dtype=int)
+    live = np.flatnonzero(ok)
     for _ in range(ITERATIONS):
-        with np.errstate(divide="ignore", invalid="ignore"):
-            c = np.where(fa != fb, b - fb * (b - a) / (fb - fa), 0.5 * (a + b))
-        c = np.where(ok & (c > np.minimum(a, b)) & (c < np.maximum(a, b)), c, 0.5 * (a + b))
-        fc = f(c)
-        left = fc * fa > 0     # root in [c, b]
-        a_new = np.where(left, c, a)
-        fa_new = np.where(left, fc, fa)
-        b_new = np.where(left, b, c)
-        fb_new = np.where(left, fb, fc)
-        # Illinois: halve the retained end's value when the same end is kept twice
-        fb_new = np.where(left & (side == 1), 0.5 * fb_new, fb_new)
-        fa_new = np.where(~left & (side == -1), 0.5 * fa_new, fa_new)
-        side = np.where(left, 1, -1)
-        a, b, fa, fb = a_new, b_new, fa_new, fb_new
-        if np.all(~ok | (np.abs(b - a) <= rtol * np.abs(b)) | (fc == 0)):
+        if live.size == 0:
             break
+        al, bl, fal, fbl = a[live], b[live], fa[live], fb[live]
+        with np.errstate(divide="ignore", invalid="ignore"):
+            c = np.where(fal != fbl, bl - fbl * (bl - al) / (fbl - fal), 0.5 * (al + bl))
+        c = np.where((c > np.minimum(al, bl)) & (c < np.maximum(al, bl)), c, 0.5 * (al + bl))
+        fc = f(c, live)
+        left = fc * fal > 0     # root in [c, b]
+        sl = side[live]
+        a[live] = np.where(left, c, al)
+        b[live] = np.where(left, bl, c)
+        # Illinois: halve the retained end's value when the same end is kept twice
+        fb[live] = np.where(left, np.where(sl == 1, 0.5 * fbl, fbl), fc)
+        fa[live] = np.where(left, fc, np.where(sl == -1, 0.5 * fal, fal))
+        side[live] = np.where(left, 1, -1)
+        done = (np.abs(b[live] - a[live]) <= rtol * np.abs(b[live])) | (fc == 0)
+        live = live[~done]
     with np.errstate(divide="ignore", invalid="ignore"):
         root = np.where(fa != fb, b - fb * (b - a) / (fb - fa), 0.5 * (a + b))
     root = np.where((root >= np.minimum(a, b)) & (root <= np.maximum(a, b)), root, 0.5 * (a + b))
@@ -91,13 +97,15 @@ class PropUnit:
         throttle = np.broadcast_to(np.asarray(throttle, dtype=float), (n,))
         extra = eng.inputs(env, self._sfx()) if hasattr(eng, "inputs") else {}
 
-        def balance(rpm, pitch, tile=1):
-            """Power surplus (ft lbf/s) at propeller speeds and blade angles given for each
-            point repeated ``tile`` times."""
-            rep = (lambda x: np.tile(np.broadcast_to(x, (n,)), tile))
-            p_eng = engine_power(eng, _Tiled(env, tile), rpm * prop.gear_ratio, rep(throttle),
-                                 {k: rep(v) for k, v in extra.items()}) * HP
-            _, p_abs, _, _ = prop.at(rpm, pitch, rep(vel), rep(rho), rep(a))
+        def balance(rpm, pitch, rows=None):
+            """Power surplus (ft lbf/s) at propeller speeds and blade angles given for the
+            points ``rows`` (indices, one a value; all N points in order if None)."""
+            if rows is None:
+                rows = np.arange(n)
+            pick = (lambda x: np.broadcast_to(x, (n,))[rows])
+            p_eng = engine_power(eng, _Rows(env, rows), rpm * prop.gear_ratio, pick(throttle),
+                                 {k: pick(v) for k, v in extra.items()}) * HP
+            _, p_abs, _, _ = prop.at(rpm, pitch, pick(vel), pick(rho), pick(a))
             return p_eng - p_abs
 
         lo = np.full(n, self.rpm_span[0])
@@ -132,7 +140,7 @@ class PropUnit:
         return (p_eng - p_abs) / np.maximum(np.abs(p_abs), 1.0)
 
     def _rpm(self, balance, pitch, lo, hi, n):
-        return solve_bracketed(lambda x, tile=1: balance(x, np.tile(pitch, tile), tile), lo, hi)
+        return solve_bracketed(lambda x, rows: balance(x, pitch[rows], rows), lo, hi)
 
     def _pitch(self, balance, gov, n):
         """Blade angle holding the governed speed (power absorbed rises with the angle)."""
@@ -140,7 +148,7 @@ class PropUnit:
         lo = np.full(n, p.min_pitch)
         hi = np.full(n, p.max_pitch)
         shift = 1.0 - p.min_pitch   # the solver's grid is geometric: work on angle + shift > 0
-        return solve_bracketed(lambda x, tile=1: balance(np.tile(gov, tile), x - shift, tile),
+        return solve_bracketed(lambda x, rows: balance(gov[rows], x - shift, rows),
                                lo + shift, hi + shift) - shift
 
     def quantity(self, env, what, throttle, cg_in):
@@ -177,16 +185,17 @@ def engine_power(eng, env, rpm, throttle, extra):
     return hp
 
 
-class _Tiled:
-    """An environment view whose per-point values are repeated ``tile`` times (grid evaluation)."""
+class _Rows:
+    """An environment view of some of its points, ``rows`` (indices, repeats allowed: the grid
+    search asks for every point at several values at once)."""
 
-    def __init__(self, env, tile):
+    def __init__(self, env, rows):
         self.env = env
-        self.tile = tile
-        self.n = env.n * tile
+        self.rows = rows
+        self.n = len(rows)
 
     def get(self, name):
         v = self.env.get(name)
-        if self.tile == 1 or np.ndim(v) == 0 or np.size(v) == 1:
+        if np.ndim(v) == 0 or np.size(v) == 1:
             return v
-        return np.tile(v, self.tile)
+        return v[..., self.rows]
