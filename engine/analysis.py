@@ -58,9 +58,11 @@ def boundary_counts(sec: Section, layer: int | None = None) -> Counter:
 
 
 def class_counts(sec: Section, mask: np.ndarray | None = None) -> Counter:
-    """Attainable points per class label (within ``mask``)."""
-    cl = sec["stability"] if mask is None else sec["stability"][mask]
-    return Counter(StabilityClass(int(k)).label for k in cl[cl >= 0])
+    """Attainable points per class label (within ``mask``), in the order the classes first occur
+    (C order); counted in numpy (the live explorer's legend recounts at every drag step)."""
+    cl = np.asarray(sec["stability"] if mask is None else sec["stability"][mask]).ravel()
+    codes, first, n = np.unique(cl[cl >= 0], return_index=True, return_counts=True)
+    return Counter({StabilityClass(int(codes[i])).label: int(n[i]) for i in np.argsort(first)})
 
 
 def count_class(sec: Section, cls: StabilityClass, mask: np.ndarray | None = None) -> int:

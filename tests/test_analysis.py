@@ -96,6 +96,11 @@ def test_class_counts_and_oscillatory():
     stab = np.array([[0, 1, 2], [2, 4, 0]])
     sec = synthetic(att, stability=stab)
     assert an.class_counts(sec) == Counter({"stable": 2, "unstable focus": 2, "saddle": 1, "saddle-focus": 1})
+    # in the order the classes first occur (C order), as a Counter over the points gave them
+    assert list(an.class_counts(sec)) == ["stable", "saddle", "unstable focus", "saddle-focus"]
+    part = synthetic(np.array([[True, False, True], [True, True, True]]), stability=stab)
+    assert an.class_counts(part, mask=np.array([[True] * 3, [True, True, False]])) == Counter(
+        {"stable": 1, "unstable focus": 2, "saddle-focus": 1})  # the unattainable and masked-out points not
     assert an.count_class(sec, StabilityClass.UNSTABLE_FOCUS, mask=np.array([[True] * 3, [False] * 3])) == 1
     ev = np.array([[-1, 0.5 + 2j, 0.5 - 2j], [0.3, -1 + 1j, -1 - 1j], [-1, -2, -3]], dtype=complex)
     assert an.oscillatory_unstable(ev).tolist() == [True, False, False]
