@@ -44,7 +44,7 @@ from .status import ATTAINABLE
 from .trim import TrimOptions, TrimProblem, empty_linearization, fill_linearization, linearize
 from .units import display_value
 from .validity import check_grid_size, check_spans
-from .warm import drag_options, warm_fill
+from .warm import drag_options, solve_over, warm_fill
 
 CONDITION_AXES = ("altitude", "mach")
 MAX_POINTS = 200_000
@@ -264,10 +264,13 @@ class Grid:
         self.upper = np.max([p.upper for p in self.problems], axis=0)
         self.range = self.problems[0].range
         self.record_jacobians = False  # solves return their inverse Jacobians (a warm start's)
+        self.batch_conditions = False  # one Newton batch over all flight conditions (a warm start's)
 
     def solve(self, idx: np.ndarray, z0: np.ndarray | None, options: TrimOptions, jacobian_inverse=None):
         """Trim grid points idx from seeds z0 (or default guesses), stepping with the inverse
         Jacobians ``jacobian_inverse`` while they contract (``engine/reuse.py``); returns a dict of arrays."""
+        if self.batch_conditions and np.unique(self.group[idx]).size > 1:
+            return solve_over(self, idx, z0, options, jacobian_inverse)
         out = None
         for g in np.unique(self.group[idx]):
             sel = np.flatnonzero(self.group[idx] == g)
@@ -288,7 +291,6 @@ class Grid:
             sel = np.flatnonzero(self.group[idx] == g)
             z[sel] = self.problems[g].default_guess(self.y[idx[sel]])
         return z
-
 
 
 def compute(spec: SectionSpec, *, aircraft: Aircraft | None = None, extra_dirs=(), progress=None,

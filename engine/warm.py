@@ -76,6 +76,21 @@ def warm_seeds(grid, warm) -> tuple[np.ndarray, np.ndarray, np.ndarray | None]:
     return idx, z[idx], None
 
 
+def solve_over(grid, idx: np.ndarray, z0, options, jacobian_inverse=None) -> dict:
+    """``Grid.solve`` as one Newton batch over the points' flight conditions (``TrimProblem.over``)
+    instead of one batch per condition: a section with an altitude or Mach axis has tens of them,
+    and a warm start's iterations are so few that the per-batch cost dominated (a drag step of the
+    40 x 40 reduced f16-sl alpha x altitude section: 0.45-1.0 s CPU -> 0.14-0.27 s, the same trims;
+    load 6, 2026-12-19).  Each point's iteration is the same as in its condition's batch."""
+    from .flood import fields
+    from .trim import TrimProblem
+
+    prob = TrimProblem.over(grid.aircraft, [grid.problems[g].condition for g in grid.group[idx]], grid.system,
+                            grid.names)
+    return fields(prob.solve(grid.y[idx], z0, options, linearize_result=False, jacobian_inverse=jacobian_inverse,
+                             record_jacobian=grid.record_jacobians))
+
+
 def warm_fill(grid, st, warm, options, progress, alternates: list, flood, multistart_points,
               step: bool = False) -> int:
     """Fill ``st`` for every grid point from ``warm`` (see the module docstring); returns the
@@ -87,6 +102,7 @@ def warm_fill(grid, st, warm, options, progress, alternates: list, flood, multis
     points = np.arange(grid.P)
     idx, seeds, jac = warm_seeds(grid, warm)
     grid.record_jacobians = True  # for the next warm start
+    grid.batch_conditions = True  # few iterations a point: one batch over all flight conditions
     st.keep_jacobians()
     if idx.size:
         st.store(idx, grid.solve(idx, seeds, options, jacobian_inverse=jac))

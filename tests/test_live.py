@@ -184,3 +184,31 @@ def test_a_cancel_stops_the_exact_step_between_its_phases():
         warm_fill(grid, State(grid.P, grid.k), prev, spec.options, Progress(cancel_after_seeds, cancel, grid.P), [],
                   lambda *a, **k: None, coarse_points(grid.shape))
     assert solves == ["seeded"], solves
+
+
+def test_a_warm_start_over_many_flight_conditions_is_one_batch_with_the_same_trims():
+    """An alpha x altitude section has a flight condition per altitude; a warm start solves all its
+    points in one Newton batch (``warm.solve_over``, ``TrimProblem.over``) instead of one batch per
+    condition: the same trims, point by point.  Its drag and exact steps give the cold labels."""
+    from aeset.engine.compute import Grid, resolve_aircraft
+    from aeset.engine.warm import solve_over
+
+    alt = SectionSpec("f16-sl", "reduced", ("alpha", "beta", "omega_v"),
+                      (AxisSpec("alpha", -10 * DEG, 45 * DEG, 16), AxisSpec("altitude", 0.0, 12000.0, 6)),
+                      fixed=(("beta", 0.0), ("omega_v", 0.0)), mach=0.4)
+    prev = compute(alt, boundaries=False)
+    spec = replace(alt, x_cg=0.31)
+    grid = Grid(spec, resolve_aircraft(spec))
+    grid.record_jacobians = True
+    idx = np.flatnonzero(np.all(np.isfinite(prev.seeds), axis=1))
+    assert np.unique(grid.group[idx]).size == 6
+    per_condition = grid.solve(idx, prev.seeds[idx], spec.options)  # batch_conditions off: one batch each
+    one = solve_over(grid, idx, prev.seeds[idx], spec.options)
+    for k in ("status", "converged", "iterations", "limit"):
+        np.testing.assert_array_equal(one[k], per_condition[k], err_msg=k)
+    np.testing.assert_allclose(one["z"], per_condition["z"], rtol=0, atol=1e-12)
+    np.testing.assert_allclose(one["jacobian_inverse"], per_condition["jacobian_inverse"], rtol=1e-9, atol=1e-12)
+    cold = compute(spec, boundaries=False)
+    for sec in (compute(spec, boundaries=False, warm_start=prev, multistart=False, point_analysis=False),
+                compute(spec, boundaries=False, warm_start=prev)):
+        assert np.mean(np.all(_labels(cold) == _labels(sec), axis=-1)) >= 0.995
