@@ -21,7 +21,8 @@ from pathlib import Path
 import numpy as np
 
 from ..units import DEG, FT, LBF, SLUG
-from .model import JSBSimModel, norm, state_inputs
+from .model import JSBSimModel, norm
+from .state import state_inputs
 from .xml import JSBSimError
 
 PREFIX = "jsbsim:"

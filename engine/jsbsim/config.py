@@ -40,7 +40,7 @@ def split(values: dict) -> tuple[dict, dict]:
 
 def _flap_full_deg(model) -> float | None:
     """The flap angle (deg) the FCS gives at full flap command, None when it has none."""
-    from .model import state_inputs
+    from .state import state_inputs
 
     if not any(p in model.writers for p in ("fcs/flap-pos-deg", "fcs/flap-pos-rad")):
         return None
