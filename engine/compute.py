@@ -41,10 +41,10 @@ from .flood import Cancelled, Progress, State, coarse_points, fill, fields, floo
 from .section import Axis, Section
 from .stability import classify
 from .status import ATTAINABLE
-from .trim import TrimOptions, TrimProblem, empty_linearization, fill_linearization, linearize
+from .trim import TrimOptions, TrimProblem, empty_linearization, linearize
 from .units import display_value
 from .validity import check_grid_size, check_spans
-from .warm import drag_options, solve_over, warm_fill
+from .warm import drag_options, linearise_points, solve_over, warm_fill
 
 CONDITION_AXES = ("altitude", "mach")
 MAX_POINTS = 200_000
@@ -362,10 +362,8 @@ def _assemble(grid: Grid, st: State, ac: Aircraft, spec: SectionSpec, alternates
     u = np.full((P, m), np.nan)
     lin = empty_linearization(P, n, m)
     att = np.flatnonzero(st.status == ATTAINABLE)
-    for g in np.unique(grid.group[att]) if att.size else []:
-        i = att[grid.group[att] == g]
-        x[i], u[i] = st.z[i, :n], st.z[i, n:]
-        fill_linearization(lin, i, grid.problems[g], x[i], u[i], point_analysis=point_analysis)
+    x[att], u[att] = st.z[att, :n], st.z[att, n:]
+    linearise_points(grid, lin, att, x, u, point_analysis)
     shape = grid.shape
     data = {
         "x": x.reshape(shape + (n,)), "u": u.reshape(shape + (m,)),

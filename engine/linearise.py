@@ -63,13 +63,14 @@ def state_matrix(problem, x: np.ndarray, u: np.ndarray) -> np.ndarray:
     steps of ``trim.linearize``, so that it is the stored A exactly: on a table breakpoint both are
     the mean of the one-sided Jacobians, and a trial there is classified as the grid points are."""
     E, n = x.shape
-    h = np.finfo(float).eps ** (1.0 / 3.0) * np.maximum(np.abs(x), problem.range[:n])
+    h = np.finfo(float).eps ** (1.0 / 3.0) * np.maximum(np.abs(x), problem.range[..., :n])  # over conditions: per point
     xx = np.repeat(x[:, None, :], 2 * n, axis=1)
     idx = np.arange(n)
     xx[:, idx, idx] += h
     xx[:, n + idx, idx] -= h
     uu = np.repeat(u[:, None, :], 2 * n, axis=1)
-    F = problem.dyn.f(xx.reshape(-1, n), uu.reshape(E * 2 * n, -1)).reshape(E, 2 * n, n)
+    dyn = problem.at(np.repeat(np.arange(E), 2 * n)).dyn  # each row in its point's condition
+    F = dyn.f(xx.reshape(-1, n), uu.reshape(E * 2 * n, -1)).reshape(E, 2 * n, n)
     return ((F[:, :n, :] - F[:, n:, :]) / (2.0 * h[:, :, None])).transpose(0, 2, 1)
 
 

@@ -153,7 +153,7 @@ def point_analysis_data(sec, spec, aircraft) -> dict:
     Then ``del sec.attrs["point_analysis"]``.  The explorer shows an exact live section on its
     classes first and completes it after (``app/live_steps.py``)."""
     from .compute import Grid
-    from .linearise import empty_linearization, fill_linearization
+    from .linearise import empty_linearization
 
     if sec.attrs.get("point_analysis", 1):
         return {}
@@ -162,10 +162,26 @@ def point_analysis_data(sec, spec, aircraft) -> dict:
     x, u = sec.data["x"].reshape(grid.P, n), sec.data["u"].reshape(grid.P, m)
     att = np.flatnonzero(np.asarray(sec.data["status"]).reshape(grid.P) == ATTAINABLE)
     lin = empty_linearization(grid.P, n, m)
-    for g in np.unique(grid.group[att]):
-        i = att[grid.group[att] == g]
-        fill_linearization(lin, i, grid.problems[g], x[i], u[i])
+    linearise_points(grid, lin, att, x, u, True)
     return {k: v.reshape(grid.shape + v.shape[1:]) for k, v in lin.items()}
+
+
+def linearise_points(grid, lin: dict, att: np.ndarray, x: np.ndarray, u: np.ndarray, point_analysis: bool) -> None:
+    """``fill_linearization`` of the grid points ``att`` (flat; x, u (P, n), (P, m)) into ``lin``:
+    per flight condition, or (a warm start's drag step: A, eigenvalues and classes only) in one
+    batch over all of them, as ``solve_over`` solves them."""
+    from .linearise import fill_linearization
+    from .trim import TrimProblem
+
+    groups = np.unique(grid.group[att])
+    if groups.size > 1 and grid.batch_conditions and not point_analysis:
+        prob = TrimProblem.over(grid.aircraft, [grid.problems[g].condition for g in grid.group[att]], grid.system,
+                                grid.names)
+        fill_linearization(lin, att, prob, x[att], u[att], point_analysis=False)
+        return
+    for g in groups:
+        i = att[grid.group[att] == g]
+        fill_linearization(lin, i, grid.problems[g], x[i], u[i], point_analysis=point_analysis)
 
 
 def _keep_reasons(grid, st, warm, idx: np.ndarray) -> None:

@@ -209,6 +209,16 @@ def test_a_warm_start_over_many_flight_conditions_is_one_batch_with_the_same_tri
     np.testing.assert_allclose(one["z"], per_condition["z"], rtol=0, atol=1e-12)
     np.testing.assert_allclose(one["jacobian_inverse"], per_condition["jacobian_inverse"], rtol=1e-9, atol=1e-12)
     cold = compute(spec, boundaries=False)
-    for sec in (compute(spec, boundaries=False, warm_start=prev, multistart=False, point_analysis=False),
-                compute(spec, boundaries=False, warm_start=prev)):
+    step = compute(spec, boundaries=False, warm_start=prev, multistart=False, point_analysis=False)
+    for sec in (step, compute(spec, boundaries=False, warm_start=prev)):
         assert np.mean(np.all(_labels(cold) == _labels(sec), axis=-1)) >= 0.995
+    # the drag step's A, linearised in one batch over the conditions, is each condition's own
+    from aeset.engine.linearise import state_matrix
+
+    att = np.flatnonzero(step.attainable.ravel())
+    n = len(step.states)
+    A = step["A"].reshape(-1, n, n)
+    x, u = step["x"].reshape(grid.P, n), step["u"].reshape(grid.P, -1)
+    for g in np.unique(grid.group[att]):
+        i = att[grid.group[att] == g]
+        np.testing.assert_allclose(A[i], state_matrix(grid.problems[g], x[i], u[i]), rtol=1e-12, atol=1e-12)
