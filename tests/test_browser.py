@@ -81,6 +81,18 @@ def attainable_point(sec, frac=0.5):
     return tuple(int(v) for v in att[int(frac * (len(att) - 1))])
 
 
+def line_through_a_click(tab, frac: float):
+    """Click an attainable point of the shown section in the canvas, then the Line folder's
+    button, as a user does; (section, clicked index, the line) once the line is computed."""
+    sec = tab.session.section
+    idx = attainable_point(sec, frac)
+    tab.click_grid(idx)
+    tab.set_folder("Line", True)
+    tab.page.get_by_role("button", name="Line through the clicked point").click()
+    wait_until(lambda: tab.session.line is not None and not tab.session.busy(), 60, "the line")
+    return sec, idx, tab.session.line
+
+
 def panel_modes(tab) -> list[complex]:
     """The eigenvalues the panel's point table shows (its '-0.438 ± 3.063j' cells)."""
     table = tab.page.locator("table", has_text="eigenvalue (1/s)").last
@@ -178,14 +190,8 @@ def test_clicking_a_grid_point_shows_its_spectrum(tab):
 
 
 def test_a_line_is_drawn_from_a_clicked_point(tab):
-    sec = tab.session.section
-    idx = attainable_point(sec, 0.6)
-    tab.click_grid(idx)
-    tab.set_folder("Line", True)
-    tab.page.get_by_role("button", name="Line through the clicked point").click()
-    wait_until(lambda: tab.session.line is not None and not tab.session.busy(), 60, "the line")
+    sec, idx, line = line_through_a_click(tab, 0.6)
     assert not tab.session.error, tab.session.message
-    line = tab.session.line
     along = sec.axes[1].name  # the panel's default: along axis 2
     assert line.axes[0].name == along and line.shape == (121,)
     other = sec.axes[0]
@@ -545,13 +551,7 @@ def test_line_data_and_figures_export_with_their_identity(tab):
 
     from aeset.engine.section import Section
 
-    sec = tab.session.section
-    idx = attainable_point(sec, 0.45)
-    tab.click_grid(idx)
-    tab.set_folder("Line", True)
-    tab.page.get_by_role("button", name="Line through the clicked point").click()
-    wait_until(lambda: tab.session.line is not None and not tab.session.busy(), 60, "the line")
-    line = tab.session.line
+    sec, idx, line = line_through_a_click(tab, 0.45)
     tab.set_folder("Export", True)
     with tab.page.expect_download(timeout=15_000) as dl:
         tab.page.get_by_role("button", name="Line as CSV").click()
