@@ -269,7 +269,9 @@ def test_a_step_that_changes_no_class_sends_no_marker_geometry(served):
     n = client.count()
     s.live_set("x_cg", 0.30)
     assert s.live_wait(60)
-    assert client.find(lambda m: m["type"] == "SceneNodeUpdateMessage" and "vertices" in m["updates"], since=n)
+    # the server has sent them when the step is done; the socket may deliver them a little later
+    # (seen at load 7-11: found none at once)
+    client.wait_for(lambda m: m["type"] == "SceneNodeUpdateMessage" and "vertices" in m["updates"], 30, since=n)
 
 
 def test_a_new_selection_drops_a_drag_that_was_still_computing(served):
