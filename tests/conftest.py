@@ -8,6 +8,17 @@ import pytest
 from aeset.engine.aircraft import AIRCRAFT_DIR
 from aeset.engine.section import check_invariants
 
+# The longest test files first (by `pytest --durations`, 2026-12-19): the README's command runs the
+# files in two pytest-xdist processes (--dist loadfile), handed out in collection order, so a long
+# file collected last would run on its own at the end while the other process idles.
+LONGEST_FIRST = ("test_browser.py", "test_presets_fresh_jsbsim.py", "test_atlas_dask.py", "test_presets_fresh.py",
+                 "test_f18_hopf.py", "test_trim.py", "test_jsbsim.py", "test_jsbsim_prop.py")
+
+
+def pytest_collection_modifyitems(config, items):
+    rank = {name: i for i, name in enumerate(LONGEST_FIRST)}
+    items.sort(key=lambda item: rank.get(item.path.name, len(rank)))   # stable: the rest keep their order
+
 ROOT = Path(__file__).resolve().parents[1]
 
 
@@ -144,3 +155,28 @@ def two_branch_section():
 
     nz, ab = two_branch_specs()
     return compute(nz, warm_start=compute(ab, boundaries=False))
+
+
+# -- bundled presets -------------------------------------------------------------------------------
+
+def assert_bundled_matches_fresh(name: str) -> None:
+    """The bundled section of preset ``name`` equals a fresh computation at 200 random points."""
+    from aeset.engine.aircraft import DATA_DIR
+    from aeset.engine.compute import compute
+    from aeset.engine.lines import compute_line
+    from aeset.engine.presets import PRESETS
+    from aeset.engine.section import Section
+
+    p = PRESETS[name]
+    fresh = compute_line(p.spec) if p.kind == "line" else compute(p.spec)
+    old = Section.load(DATA_DIR / "sections" / f"{name}.h5")
+    rng = np.random.default_rng(0)
+    flat = rng.choice(old["status"].size, size=min(200, old["status"].size), replace=False)
+    idx = np.unravel_index(flat, old.shape)
+    assert np.array_equal(old["status"][idx], fresh["status"][idx])
+    assert np.array_equal(old["stability"][idx], fresh["stability"][idx])
+    att = old.attainable[idx]
+    # deterministic algorithm, same data: equal to rounding (Newton converged to 1e-10 of ranges)
+    assert np.allclose(old["x"][idx][att], fresh["x"][idx][att], atol=1e-8)
+    assert np.allclose(old["u"][idx][att], fresh["u"][idx][att], atol=1e-8)
+    assert [e["type"] for e in old.events] == [e["type"] for e in fresh.events]

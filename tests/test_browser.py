@@ -752,8 +752,12 @@ def test_alternates_are_marked_in_the_scene_and_listed_at_a_click(tab, two_branc
         tab.session.show(sec, "two branches", sync_form=True)
     tab.wait_text(f"another equilibrium found at the point ({len(sec.alternates)})")
     tab.session.set_camera("top")
-    after = decode_png(tab.wait_rendered(60)).astype(float)
+    # the camera the page reports comes back over the socket after the set: wait for it to be the
+    # first render's (seen under load: the stale one read at once), then render from it
     cam = tab.session.client.camera
+    wait_until(lambda: np.allclose(np.r_[cam.position, cam.wxyz], np.r_[cam0[0], cam0[1]], atol=1e-9), 30,
+               "the page to report the first render's camera")
+    after = decode_png(tab.wait_rendered(60)).astype(float)
     np.testing.assert_allclose(np.r_[cam.position, cam.wxyz], np.r_[cam0[0], cam0[1]], atol=1e-9)
     lay = scene.layout_for(sec)
     ox, oy = tab.canvas_origin()
