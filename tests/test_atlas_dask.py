@@ -186,11 +186,11 @@ def test_worker_killed_mid_atlas_completes_identical(cluster, tmp_path):
 def test_ctrl_c_keeps_finished_tasks_and_the_same_command_resumes(tmp_path):
     env = dict(os.environ, AESET_CACHE=str(tmp_path / "cache"))
     cache_dir = tmp_path / "cache"
-    # 9 tasks of 40 x 40 points: large enough that two workers cannot finish the 8 left between
-    # the first cached file and the Ctrl-C on a quiet machine (15 tasks of 18 x 14 points did, exit 0
-    # instead of 130); 9, not 15 as before, since the resume and the fresh run compute them serially
+    # tasks of 40 x 40 points: large enough that two workers cannot finish all 15 between the first
+    # cached file and the Ctrl-C on a quiet machine (with 18 x 14 they did, exit 0 instead of 130;
+    # with 9 tasks of 40 x 40 too, in a quiet CI run on 2026-12-20)
     args = ["atlas", "--aircraft", "f16-sl", "--system", "reduced", "--axis", "alpha=-10:40:40",
-            "--axis", "beta=-20:20:40", "--set", "omega_v=30", "--over", "mach=0.2:0.6:3",
+            "--axis", "beta=-20:20:40", "--set", "omega_v=30", "--over", "mach=0.2:0.6:5",
             "--over", "altitude_m=0,4000,8000", "-o", tmp_path / "atlas.h5", "--json"]
     procs = Processes(tmp_path)
     try:
@@ -204,7 +204,7 @@ def test_ctrl_c_keeps_finished_tasks_and_the_same_command_resumes(tmp_path):
         log = (tmp_path / "interrupted.log").read_text()
         assert "interrupted" in log and "resume" in log and "Traceback" not in log, log
         kept = len(list(cache_dir.glob("*.h5")))
-        assert 1 <= kept < 9 and not (tmp_path / "atlas.h5").exists()
+        assert 1 <= kept < 15 and not (tmp_path / "atlas.h5").exists()
         deadline = time.monotonic() + 120
         while time.monotonic() < deadline:  # the LocalCluster's workers went with it
             try:
@@ -217,7 +217,7 @@ def test_ctrl_c_keeps_finished_tasks_and_the_same_command_resumes(tmp_path):
     finally:
         procs.stop_all()
     run = json.loads(_cli(*args, "--serial", env=env, timeout=1800).stdout)["run"]  # 40 x 40 tasks serially:
-    assert run["from_cache"] == kept and run["computed"] == 9 - kept               # 240 s was short at load 18
+    assert run["from_cache"] == kept and run["computed"] == 15 - kept              # 240 s was short at load 18
     fresh_env = dict(os.environ, AESET_CACHE=str(tmp_path / "fresh"))
     _cli(*args[:-3], "-o", tmp_path / "fresh.h5", "--serial", env=fresh_env, timeout=1800)
     assert_atlases_equal(tmp_path / "atlas.h5", tmp_path / "fresh.h5")
