@@ -37,8 +37,11 @@ class Processes:
 
     def start(self, name, *argv, env=None) -> subprocess.Popen:
         log = open(self.log_dir / f"{name}.log", "w")
+        # SIGINT at its default, as in a terminal's foreground job: a test run started in the
+        # background of a shell without job control inherits SIGINT ignored, and so would the
+        # atlas that the Ctrl-C test interrupts (seen: it then ran to its end, exit 0)
         p = subprocess.Popen([str(a) for a in argv], stdout=log, stderr=subprocess.STDOUT, start_new_session=True,
-                             env=env)
+                             env=env, preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
         self.started.append(p)
         return p
 
@@ -187,8 +190,7 @@ def test_ctrl_c_keeps_finished_tasks_and_the_same_command_resumes(tmp_path):
     env = dict(os.environ, AESET_CACHE=str(tmp_path / "cache"))
     cache_dir = tmp_path / "cache"
     # tasks of 40 x 40 points: large enough that two workers cannot finish all 15 between the first
-    # cached file and the Ctrl-C on a quiet machine (with 18 x 14 they did, exit 0 instead of 130;
-    # with 9 tasks of 40 x 40 too, in a quiet CI run on 2026-12-20)
+    # cached file and the Ctrl-C on a quiet machine (with 18 x 14 they did, exit 0 instead of 130)
     args = ["atlas", "--aircraft", "f16-sl", "--system", "reduced", "--axis", "alpha=-10:40:40",
             "--axis", "beta=-20:20:40", "--set", "omega_v=30", "--over", "mach=0.2:0.6:5",
             "--over", "altitude_m=0,4000,8000", "-o", tmp_path / "atlas.h5", "--json"]
