@@ -104,13 +104,15 @@ class SectionFields:
         only the values of parameters it has."""
         self.config_menu = dict(menu)
         on = bool(menu)
-        self.h_config.visible = self.h_config_desc.visible = on
-        self.h_config_desc.content = configuration_text(menu) if on else ""
         try:
             values = parse_assignments("config", "configuration", self.h_config.value, example="")
         except FieldError:
             values = {}
+        # the value and text first, then shown or hidden: whoever sees the field change sees it
+        # settled (a test read the old aircraft's values just after the field was hidden)
         self.h_config.value = "; ".join(f"{k} = {v:g}" for k, v in values.items() if k in menu)
+        self.h_config_desc.content = configuration_text(menu) if on else ""
+        self.h_config.visible = self.h_config_desc.visible = on
 
     def _error_slot(self):
         return self.gui.add_html("", visible=False)
