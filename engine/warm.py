@@ -76,6 +76,14 @@ def warm_seeds(grid, warm) -> tuple[np.ndarray, np.ndarray, np.ndarray | None]:
     return idx, z[idx], None
 
 
+def problem_over(grid, idx: np.ndarray):
+    """One problem over the flight conditions of grid points ``idx`` (``TrimProblem.over``)."""
+    from .trim import TrimProblem
+
+    return TrimProblem.over(grid.aircraft, [grid.problems[g].condition for g in grid.group[idx]], grid.system,
+                            grid.names)
+
+
 def solve_over(grid, idx: np.ndarray, z0, options, jacobian_inverse=None) -> dict:
     """``Grid.solve`` as one Newton batch over the points' flight conditions (``TrimProblem.over``)
     instead of one batch per condition: a section with an altitude or Mach axis has tens of them,
@@ -83,11 +91,8 @@ def solve_over(grid, idx: np.ndarray, z0, options, jacobian_inverse=None) -> dic
     40 x 40 reduced f16-sl alpha x altitude section: 0.45-1.0 s CPU -> 0.14-0.27 s, the same trims;
     load 6, 2026-12-19).  Each point's iteration is the same as in its condition's batch."""
     from .flood import fields
-    from .trim import TrimProblem
 
-    prob = TrimProblem.over(grid.aircraft, [grid.problems[g].condition for g in grid.group[idx]], grid.system,
-                            grid.names)
-    return fields(prob.solve(grid.y[idx], z0, options, linearize_result=False, jacobian_inverse=jacobian_inverse,
+    return fields(problem_over(grid, idx).solve(grid.y[idx], z0, options, linearize_result=False, jacobian_inverse=jacobian_inverse,
                              record_jacobian=grid.record_jacobians))
 
 
@@ -171,13 +176,10 @@ def linearise_points(grid, lin: dict, att: np.ndarray, x: np.ndarray, u: np.ndar
     per flight condition, or (a warm start's drag step: A, eigenvalues and classes only) in one
     batch over all of them, as ``solve_over`` solves them."""
     from .linearise import fill_linearization
-    from .trim import TrimProblem
 
     groups = np.unique(grid.group[att])
     if groups.size > 1 and grid.batch_conditions and not point_analysis:
-        prob = TrimProblem.over(grid.aircraft, [grid.problems[g].condition for g in grid.group[att]], grid.system,
-                                grid.names)
-        fill_linearization(lin, att, prob, x[att], u[att], point_analysis=False)
+        fill_linearization(lin, att, problem_over(grid, att), x[att], u[att], point_analysis=False)
         return
     for g in groups:
         i = att[grid.group[att] == g]
