@@ -153,7 +153,7 @@ class LiveWorker:
         self.idle.set()
         self._stamp = -math.inf  # time.monotonic() of the last request
         self.gaps: deque = deque(maxlen=GAPS_KEPT)  # the current drag's last gaps between requests (s)
-        self.stamps: deque = deque(maxlen=10_000)  # the requests''s time.monotonic() (bench/app_live.py)
+        self.stamps: deque = deque(maxlen=10_000)  # the requests' time.monotonic() (bench/app_live.py)
 
     def request(self, target) -> None:
         with self._cond:
