@@ -71,6 +71,16 @@ def free_port() -> int:
         return s.getsockname()[1]
 
 
+def wait_until(pred, timeout=30.0, what="condition", every=0.02):
+    """Poll ``pred`` every ``every`` s until it holds; fail the test, naming ``what``, after ``timeout`` s."""
+    import time
+
+    t0 = time.monotonic()
+    while not pred():
+        assert time.monotonic() - t0 < timeout, f"timed out waiting for {what}"
+        time.sleep(every)
+
+
 def settle(client, quiet=0.2, timeout=10.0):
     """Wait until no message has reached ``client`` for ``quiet`` seconds (at most ``timeout``)."""
     import time
@@ -94,10 +104,7 @@ def open_tab(explorer, timeout=20.0):
 
     before = set(explorer.sessions)
     client = ViserClient(explorer.url)
-    t0 = time.monotonic()
-    while not (set(explorer.sessions) - before):
-        assert time.monotonic() - t0 < timeout, "the server built no session for the connection"
-        time.sleep(0.02)
+    wait_until(lambda: set(explorer.sessions) - before, timeout, "the server to build a session for the connection")
     session = explorer.sessions[max(set(explorer.sessions) - before)]
     client.wait_for(lambda m: m["type"] == "LabelMessage")
     settle(client)

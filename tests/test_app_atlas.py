@@ -5,22 +5,15 @@ Every slider step shows the atlas's precomputed section for that index (no compu
 runs), with the form set to its flight condition; a clicked point stays selected across steps
 with its own spectrum; lines and exports work on an atlas section as on any other.
 """
-import time
 
 import numpy as np
 
 from aeset.app.serve import ATLASES_DIR
 from aeset.engine.atlas import Atlas
 from aeset.engine.units import DEG
+from conftest import wait_until
 
 NAME = "f16-envelope"
-
-
-def _wait(cond, timeout=20.0):
-    t0 = time.monotonic()
-    while not cond():
-        assert time.monotonic() - t0 < timeout
-        time.sleep(0.02)
 
 
 def test_slider_steps_show_the_precomputed_sections(tab):
@@ -30,9 +23,9 @@ def test_slider_steps_show_the_precomputed_sections(tab):
 
     # as the browser's dropdown does (the folder is labelled "Atlas" too)
     client.send(_messages.GuiUpdateMessage(client.gui_uuid("Atlas", "GuiDropdownMessage"), {"value": NAME}))
-    _wait(lambda: s.atlas is not None and s.section is not None and "atlas" in s.section.attrs)
+    wait_until(lambda: s.atlas is not None and s.section is not None and "atlas" in s.section.attrs)
     at = Atlas(ATLASES_DIR / f"{NAME}.h5")
-    _wait(lambda: all(s.atlas.loaded(idx) for idx in np.ndindex(at.shape)), 60)  # read into memory by a job
+    wait_until(lambda: all(s.atlas.loaded(idx) for idx in np.ndindex(at.shape)), 60)  # read into memory by a job
     assert s.wait(60)
     assert [h.label for h in s.panel.atlas_sliders] == ["mach", "altitude"]
     assert [h.max for h in s.panel.atlas_sliders] == [4, 2]
@@ -41,7 +34,7 @@ def test_slider_steps_show_the_precomputed_sections(tab):
                                                {"value": k}))
         want = list(s.atlas_index) if s.atlas_index else [0, 0]
         want[dim] = k
-        _wait(lambda: s.atlas_index == tuple(want))
+        wait_until(lambda: s.atlas_index == tuple(want))
         with s.lock:  # the step runs under the tab's lock: once it is free, the step is fully shown
             pass
         assert not s.busy()  # precomputed: nothing is computed for a step

@@ -17,7 +17,7 @@ from aeset.app.serve import SECTIONS_DIR, Explorer
 from aeset.engine.compute import AxisSpec, SectionSpec
 from aeset.engine.units import DEG
 
-from conftest import free_port, open_tab  # the explorer and tab fixtures are conftest's too
+from conftest import free_port, open_tab, wait_until  # the explorer and tab fixtures are conftest's too
 
 
 @pytest.fixture()
@@ -29,13 +29,6 @@ def server_log(caplog):
 def _no_tracebacks(caplog):
     bad = [r for r in caplog.records if r.exc_info or "Traceback" in r.getMessage()]
     assert bad == [], [r.getMessage() for r in bad]
-
-
-def _wait(pred, timeout=20.0):
-    t0 = time.monotonic()
-    while not pred():
-        assert time.monotonic() - t0 < timeout
-        time.sleep(0.05)
 
 
 # -- client-chosen paths ----------------------------------------------------------------------
@@ -50,8 +43,8 @@ def test_aircraft_dropdown_takes_only_the_servers_names(explorer, tab, tmp_path,
     for value in (str(folder), os.path.relpath(folder, os.getcwd()), "../../" + folder.name):
         n = len(server_log.records)
         client.set_value("Aircraft", value)
-        _wait(lambda: any("not one of the choices" in r.getMessage() for r in server_log.records[n:]))
-        _wait(lambda: "not one of the choices" in session.message)
+        wait_until(lambda: any("not one of the choices" in r.getMessage() for r in server_log.records[n:]))
+        wait_until(lambda: "not one of the choices" in session.message)
         assert session.error and session.panel.h_aircraft.value != value
     session.set_form(aircraft=str(folder))  # the same through the session method the GUI calls
     assert "unknown aircraft" in session.message and session.error
@@ -81,10 +74,10 @@ def test_hostile_messages_are_one_log_line_and_keep_the_connection(explorer, tab
     for m in cases:
         n = len(server_log.records)
         client.send(m)
-        _wait(lambda: any("dropped a GUI update" in r.getMessage() for r in server_log.records[n:]))
+        wait_until(lambda: any("dropped a GUI update" in r.getMessage() for r in server_log.records[n:]))
     _send_raw(client, {"type": "NoSuchMessage", "x": 1})
     _send_raw(client, {"type": "ScenePointerMessage", "event_type": "click"})  # fields missing
-    _wait(lambda: sum("does not decode" in r.getMessage() for r in server_log.records) >= 2)
+    wait_until(lambda: sum("does not decode" in r.getMessage() for r in server_log.records) >= 2)
     for origin in ((float("nan"), 0.0, 20.0), (float("inf"), 0.0, 20.0)):
         client.click_scene(origin, (0.0, 0.0, -1.0))
     _send_raw(client, {"type": "ScenePointerMessage", "event_type": "click", "ray_origin": ["abc", 0, 1],
@@ -98,7 +91,7 @@ def test_hostile_messages_are_one_log_line_and_keep_the_connection(explorer, tab
     session.set_form(compute=False, range0="-10 : 45 : 12")  # the tab still works
     n = session.jobs.applied
     client.click_button("Compute / show")
-    _wait(lambda: session.jobs.applied > n or "cached" in session.message)
+    wait_until(lambda: session.jobs.applied > n or "cached" in session.message)
     assert not session.error, session.message
     _no_tracebacks(server_log)
 
@@ -130,11 +123,11 @@ def test_full_cache_the_server_shows_the_result_uncached_and_says_so(tmp_path, s
                                (AxisSpec("alpha", -10 * DEG, 45 * DEG, 20), AxisSpec("beta", -20 * DEG, 20 * DEG, 18)),
                                fixed=(("omega_v", 10 * DEG),))
             session.request(spec)
-            _wait(lambda: "computed" in session.message)
+            wait_until(lambda: "computed" in session.message)
             assert "not cached" in session.message and "no space left on device" in session.message
             assert session.section.shape == (20, 18)
             client.click_scene((5.0, 5.0, 20.0), (0.0, 0.0, -1.0))  # still serving
-            _wait(lambda: session.clicks >= 1)
+            wait_until(lambda: session.clicks >= 1)
             client.close()
         finally:
             ex.stop()

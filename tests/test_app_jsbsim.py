@@ -12,7 +12,7 @@ from aeset.app.serve import Explorer
 from aeset.app.wsclient import ViserClient
 from aeset.engine.jsbsim.aircraft import shipped_models
 
-from conftest import free_port
+from conftest import free_port, wait_until
 
 
 @pytest.fixture(scope="module")
@@ -77,13 +77,6 @@ def test_c172p_presets_show_their_bundled_sections(served):
 
 # -- a JSBSim aircraft's configuration (flaps, speedbrake, spoilers, gear) in the form ---------
 
-def _poll(cond, timeout=30.0):
-    t0 = time.monotonic()
-    while not cond():
-        assert time.monotonic() - t0 < timeout, "timed out"
-        time.sleep(0.05)
-
-
 def _spec_737(fixed):
     from aeset.engine.compute import AxisSpec, SectionSpec
     from aeset.engine.units import DEG
@@ -106,9 +99,9 @@ def test_configuration_is_set_in_the_explorer_like_on_the_command_line(served):
     try:
         config_uuid = client.gui_uuid("Configuration")
         client.set_value("Aircraft", "jsbsim:737")
-        _poll(lambda: session.panel.h_config.visible)
+        wait_until(lambda: session.panel.h_config.visible)
         # the browser is told to show the field (not only the server's handle)
-        _poll(lambda: any(m.get("uuid") == config_uuid and m.get("updates", {}).get("visible") is True
+        wait_until(lambda: any(m.get("uuid") == config_uuid and m.get("updates", {}).get("visible") is True
                           for m in client.find(lambda m: m["type"] == "GuiUpdateMessage")))
         desc = session.panel.h_config_desc.content
         assert all(w in desc for w in ("flaps_norm 0..1", "speedbrake 0..1", "spoilers 0..1", "gear 0..1"))
@@ -116,9 +109,9 @@ def test_configuration_is_set_in_the_explorer_like_on_the_command_line(served):
                              ("Axis 2 start : stop : points", "-4 : 4 : 3"),
                              ("Configuration", "flaps_norm = 0.6; gear = 1")):
             client.set_value(label, value)
-        _poll(lambda: session.panel.h_config.value == "flaps_norm = 0.6; gear = 1")
+        wait_until(lambda: session.panel.h_config.value == "flaps_norm = 0.6; gear = 1")
         client.click_button("Compute / show")
-        _poll(lambda: session.section is not None and "flaps_norm" in session.section.attrs["spec"]["fixed"], 120)
+        wait_until(lambda: session.section is not None and "flaps_norm" in session.section.attrs["spec"]["fixed"], 120)
         session.wait(60)
         sec = session.section
         spec = SectionSpec.from_dict(sec.attrs["spec"])
@@ -132,7 +125,7 @@ def test_configuration_is_set_in_the_explorer_like_on_the_command_line(served):
         assert np.max(np.abs(want["u"][..., 0][both] - clean["u"][..., 0][both])) > np.radians(0.5)
         # another aircraft without levers: the field goes, and the form carries none
         client.set_value("Aircraft", "f16-sl")
-        _poll(lambda: not session.panel.h_config.visible)
+        wait_until(lambda: not session.panel.h_config.visible)
         assert session.panel.read().config == {} and session.panel.h_config.value == ""
     finally:
         session.cancel()

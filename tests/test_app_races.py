@@ -22,7 +22,7 @@ import pytest
 from aeset.app import figures, scene
 from aeset.app.session import NOTHING_TO_CANCEL
 
-from conftest import settle
+from conftest import settle, wait_until
 from test_live_app import _norm
 
 DELAYS = (0.0, 0.02, 0.05, 0.1, 0.2, 0.3)  # s between Compute and Cancel (the bench: 0.05-0.3)
@@ -71,7 +71,7 @@ def test_compute_then_cancel_always_ends_in_a_stated_state(explorer, tab, cached
             _ranges(client, na, nb)
             settle(client)
             client.click_button("Compute / show")
-            _wait(lambda: session.section.shape == (na, nb) and not session.busy(), 120)
+            wait_until(lambda: session.section.shape == (na, nb) and not session.busy(), 120)
         _settled(client, session)
     outcomes = []
     for k, delay in enumerate(DELAYS):
@@ -82,7 +82,7 @@ def test_compute_then_cancel_always_ends_in_a_stated_state(explorer, tab, cached
         client.click_button("Compute / show")
         time.sleep(delay)
         client.click_button("Cancel")
-        _wait(lambda: not session.busy() and session.message.startswith(RESULT + ("cancelled", "nothing to cancel")),
+        wait_until(lambda: not session.busy() and session.message.startswith(RESULT + ("cancelled", "nothing to cancel")),
               120)
         _settled(client, session)
         shown = _page_says(client, msg, session.message)  # the page holds the server's last word
@@ -122,8 +122,8 @@ def test_the_page_holds_the_clicked_points_spectrum(explorer, tab):
         clicks = session.clicks
         p = scene.layout_for(session.section).positions(np.array([idx[0]]), np.array([idx[1]]))[0]
         client.click_scene(p + [0, 0, 10.0], (0, 0, -1.0))
-        _wait(lambda: session.clicks > clicks, 60)
-        _wait(lambda: client.props(spec).get("visible") is True and json.loads(client.props(spec)[
+        wait_until(lambda: session.clicks > clicks, 60)
+        wait_until(lambda: client.props(spec).get("visible") is True and json.loads(client.props(spec)[
             "_plotly_json_str"]) == json.loads(session.panel.h_spectrum._plotly_json_str), 60)
         assert session.selected == idx
         return client.props(spec)["_plotly_json_str"]
@@ -144,12 +144,5 @@ def test_the_page_holds_the_clicked_points_spectrum(explorer, tab):
     first = session.section_source.removeprefix("bundled section ")
     session.select_preset(other)
     session.select_preset(first)
-    _wait(lambda: client.props(spec)["visible"] is False, 60)  # a new section clears the point
+    wait_until(lambda: client.props(spec)["visible"] is False, 60)  # a new section clears the point
     assert click(a) == fig_a
-
-
-def _wait(pred, timeout):
-    t0 = time.monotonic()
-    while not pred():
-        assert time.monotonic() - t0 < timeout, "the condition did not hold in time"
-        time.sleep(0.02)

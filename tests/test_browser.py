@@ -20,6 +20,7 @@ from aeset.app.studio import ShotError, Studio, decode_png, find_chromium, marke
 from aeset.app.chain import point_text
 from aeset.engine.units import DEG
 from aeset.app.style import CLASS_STYLE
+from conftest import wait_until
 
 IN_CI = os.environ.get("CI", "").strip().lower() in ("1", "true", "yes")
 EDIT_PAUSE = 0.2  # viser's 50 ms GUI throttle keeps only the latest message: pause between edits
@@ -67,13 +68,6 @@ def choose(tab, label: str, option: str) -> None:
     tab.page.get_by_label(label, exact=True).first.click()
     tab.page.get_by_role("option", name=option, exact=True).first.click()
     time.sleep(EDIT_PAUSE)
-
-
-def wait_until(pred, timeout=30.0, what="condition"):
-    t0 = time.monotonic()
-    while not pred():
-        assert time.monotonic() - t0 < timeout, f"timed out waiting for {what}"
-        time.sleep(0.05)
 
 
 def attainable_point(sec, frac=0.5):
