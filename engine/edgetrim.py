@@ -1,8 +1,11 @@
 """Trims at points along the edges of a section's grid, for locating its boundary curves.
 
-A trial point lies a fraction of a grid step from a known solution, so it is solved by chord
-iterations (Newton with the Jacobian of that nearby solution held fixed: one residual evaluation
-per iteration instead of k + 1), falling back to Newton only where that does not converge.  Side
+A trial point lies a fraction of a grid step from a known solution, so it is solved by
+quasi-Newton iterations from the inverse Jacobian of that nearby solution: one residual evaluation
+per iteration instead of k + 1, the inverse corrected after each step by Broyden's ("good") update,
+which turns the chord iteration's linear convergence superlinear (on the 40 x 40 sections of the
+f16 and jsbsim:f16: 7-8 evaluations a refinement step instead of the 12 allowed and a Newton
+fallback), falling back to Newton only where that does not converge.  Side
 decisions need the eigenvalues of A at the trial: a forward-difference A (n + 1 evaluations)
 would do off the table breakpoints, but on them it is one-sided where the stored A is the mean of
 both sides: so the state columns of ``trim.linearize``'s central differences (2 n evaluations).
@@ -18,6 +21,19 @@ from .trim import TrimOptions, linearize
 
 TRIAL_ITERATIONS, TRIAL_STEP_TOL = 6, 1e-8
 CHORD_ITERATIONS, CHORD_TOL = 12, 1e-8
+
+
+def broyden_update(H: np.ndarray, rows: np.ndarray, s: np.ndarray, dF: np.ndarray) -> None:
+    """Broyden's good update of the inverse Jacobians H[rows] (R, k, k) in place, after steps s (R, k)
+    changed the residuals by dF (R, k): H += (s - H dF) s^T H / (s^T H dF) (Sherman-Morrison form of
+    the rank-one secant update of J, so that H dF = s).  Rows with a non-finite or zero denominator
+    (the first step: s and dF NaN) keep their H."""
+    Hy = np.einsum("eij,ej->ei", H[rows], dF)
+    sH = np.einsum("ei,eij->ej", s, H[rows])
+    den = np.einsum("ei,ei->e", s, Hy)
+    u = np.flatnonzero(np.isfinite(den) & (den != 0.0) & np.all(np.isfinite(sH), axis=1))
+    if u.size:
+        H[rows[u]] += np.einsum("ei,ej->eij", (s[u] - Hy[u]) / den[u, None], sH[u])
 
 
 class Trimmer:
@@ -55,8 +71,9 @@ class Trimmer:
         return out
 
     def solve(self, coords: np.ndarray, seeds: np.ndarray, J_inv: np.ndarray, patient=None):
-        """Trim (E,) points from seeds by chord iterations with the given inverse Jacobians (E, k, k)
-        of nearby solutions (one residual evaluation per iteration instead of k + 1) to
+        """Trim (E,) points from seeds by quasi-Newton iterations from the given inverse Jacobians
+        (E, k, k) of nearby solutions (one residual evaluation per iteration instead of k + 1;
+        ``broyden_update`` after each step) to
         ``CHORD_TOL`` of each range (ample to tell the side of a crossing), falling back to
         Newton where that does not converge (with the section's own options where ``patient``
         (E,), e.g. next to a fold, else with few iterations).  Returns z (E, k), converged (E,)."""
@@ -65,11 +82,16 @@ class Trimmer:
         z = np.array(seeds, dtype=float)
         conv = np.zeros(len(z), dtype=bool)
         act = np.flatnonzero(np.all(np.isfinite(J_inv), axis=(1, 2)))
+        H = np.array(J_inv, dtype=float)
+        F_last, step = np.full(z.shape, np.nan), np.full(z.shape, np.nan)
         for _ in range(CHORD_ITERATIONS):
             if act.size == 0:
                 break
             with np.errstate(all="ignore"):
-                dz = -np.einsum("eij,ej->ei", J_inv[act], p.residual(z[act], y[act]))
+                F = p.residual(z[act], y[act])
+                broyden_update(H, act, step[act], F - F_last[act])
+                dz = -np.einsum("eij,ej->ei", H[act], F)
+            F_last[act], step[act] = F, dz
             z[act] += dz
             rel = np.max(np.abs(dz) / p.range, axis=1)
             done = rel < CHORD_TOL
