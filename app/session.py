@@ -25,7 +25,7 @@ from aeset.engine.errors import AesetError, SpecError
 from aeset.engine.lines import compute_line
 from aeset.engine.section import Section
 
-from . import figures, scene
+from . import figures, line_figures, scene
 from .chain import Chain, Later, condition_text
 from .choose import Choosing
 from .depth_actions import PointDepth
@@ -332,8 +332,8 @@ class Session(Choosing, PointDepth, Exporting, LiveSteps):
     def _apply_line(self, line: Section) -> str:
         self.chain.set_line(line)
         ident = self.chain.identity("line")
-        u = figures.line_controls_figure(line, subtitle=ident.label())
-        ev = figures.eigen_locus_figure(line, subtitle=ident.label())
+        u = line_figures.line_controls_figure(line, subtitle=ident.label())
+        ev = line_figures.eigen_locus_figure(line, subtitle=ident.label())
         self.chain.put_figure("line: trim controls", ident, u)
         self.chain.put_figure("line: eigenvalue locus", ident, ev)
         p = self.panel
@@ -341,7 +341,7 @@ class Session(Choosing, PointDepth, Exporting, LiveSteps):
         p.h_line_u.visible = p.h_line_ev.visible = True
         drawn = self.view.show_line(line)
         p.h_events.content = (f"<div style='font-size:12px'><b>{esc(line.attrs.get('title', ''))}</b></div>"
-                              + figures.events_html(line))
+                              + line_figures.events_html(line))
         if drawn:  # the direction shown is the line's
             p.set_line_axes([a.name for a in self.section.axes[:2]], keep_along=line.axes[0].name)
         return self.say(f"line: {len(line.events)} event(s){', drawn in black' if drawn else ''} — see the Line folder")

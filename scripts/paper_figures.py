@@ -13,7 +13,7 @@ import html
 import numpy as np
 import plotly.graph_objects as go
 
-from aeset.app import figures
+from aeset.app import figures, line_figures
 from aeset.app.style import CLASS_STYLE, LIMIT_COLORS, rgb
 from aeset.engine import analysis as an
 from aeset.engine.presets import PRESETS
@@ -51,7 +51,7 @@ def section_figure(sec: Section, title: str) -> go.Figure:
 
 
 def line_figure(sec: Section, view: str) -> go.Figure:
-    fig = (figures.line_controls_figure if view == "controls" else figures.eigen_locus_figure)(
+    fig = (line_figures.line_controls_figure if view == "controls" else line_figures.eigen_locus_figure)(
         sec, subtitle=_subtitle(sec))
     fig.update_layout(width=LINE_SIZE[0], height=LINE_SIZE[1])
     return fig

@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 from aeset.app import figures, scene
-from aeset.app.style import LIMIT_COLORS, limit_group, rgb
+from aeset.app.style import CURVE_STYLE, LIMIT_COLORS, limit_group, rgb
 from aeset.app.view import SURFACE_OPACITY
 from conftest import settle  # the explorer and tab fixtures are conftest's
 
@@ -68,7 +68,7 @@ def test_legend_names_the_boundary_kinds(ab_section_30x24):
     kinds = figures.boundary_kinds(ab_section_30x24)
     html = figures.legend_html({}, curves=kinds)
     for k in kinds:
-        assert figures.CURVE_STYLE[k][2] in html
+        assert CURVE_STYLE[k][2] in html
     assert "curve" not in figures.legend_html({})
 
 

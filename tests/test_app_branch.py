@@ -3,7 +3,7 @@ folds marked, the parameter turning back), and a section's curves over its stabi
 import numpy as np
 import pytest
 
-from aeset.app import figures
+from aeset.app import figures, line_figures
 from aeset.app.branch import stretches
 from aeset.engine.continuation import follow
 from aeset.engine.section import Axis, Section
@@ -33,7 +33,7 @@ def s_line():
 
 def test_controls_figure_draws_the_whole_s_with_stable_solid_and_unstable_dashed(s_line):
     br = s_line.branch
-    fig = figures.line_controls_figure(s_line)
+    fig = line_figures.line_controls_figure(s_line)
     u1 = [t for t in fig.data if t.name == "u1" and t.mode == "lines"]
     runs = stretches(br)
     assert len(u1) == len(runs) == 3  # lower stable, middle saddle, upper stable
@@ -54,7 +54,7 @@ def test_controls_figure_draws_the_whole_s_with_stable_solid_and_unstable_dashed
 
 def test_locus_shows_the_equilibria_past_the_fold(s_line):
     br = s_line.branch
-    fig = figures.eigen_locus_figure(s_line)
+    fig = line_figures.eigen_locus_figure(s_line)
     locus = fig.data[0]
     att = br.status == Status.ATTAINABLE
     assert len(locus.x) == int(att.sum()) * 3  # every branch point, not only the line's grid

@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 from scipy.io import loadmat
 
-from aeset.app import depth, figures, scene
+from aeset.app import depth, line_figures, scene
 from aeset.app.style import HQ_COLORS, MODE_COLORS
 from aeset.engine import FlightCondition, load_aircraft, trim
 from aeset.engine.aircraft import DATA_DIR
@@ -66,7 +66,7 @@ def test_flight_frames_fit_the_box_and_point_the_nose_at_the_attitude(level_f18)
 
 def test_locus_branches_are_coloured_by_mode():
     line = Section.load(DATA_DIR / "sections" / "f18-fig5.h5")
-    fig = figures.eigen_locus_figure(line)
+    fig = line_figures.eigen_locus_figure(line)
     modes = [t for t in fig.data if t.legendgroup == "mode"]
     assert modes
     att = line.attainable

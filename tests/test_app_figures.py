@@ -6,7 +6,7 @@ import html
 import numpy as np
 import pytest
 
-from aeset.app import figures
+from aeset.app import figures, line_figures
 from aeset.engine.compute import AxisSpec, SectionSpec
 from aeset.engine.lines import compute_line
 from aeset.engine.stability import CLASS_KEYS, CLASS_NAMES
@@ -101,7 +101,7 @@ def test_legend_lists_every_class(section):
 
 def test_line_figures_mark_the_events(line):
     assert {e["type"] for e in line.events} >= {"hopf", "saturation"}  # F-16 Fig. 7-like line
-    fu = figures.line_controls_figure(line)
+    fu = line_figures.line_controls_figure(line)
     # one plot (the three surfaces share deg), one trace per control, named in a legend
     assert [t.name for t in fu.data] == list(line.controls)
     assert {t.xaxis for t in fu.data} == {"x"} and fu.layout.showlegend
@@ -110,7 +110,7 @@ def test_line_figures_mark_the_events(line):
     titles = [fu.layout[k].title.text for k in fu.layout if k.startswith("yaxis") and fu.layout[k].title.text]
     assert titles == ["control (deg)"]
     # each control's min and max limit: a dashed horizontal line in the control's colour
-    limits = figures.control_limits(line)
+    limits = line_figures.control_limits(line)
     assert set(limits) == set(line.controls)
     hl = {s.name: s for s in fu.layout.shapes if s.line.dash == "dash"}
     assert len(hl) == 2 * len(line.controls)
@@ -128,7 +128,7 @@ def test_line_figures_mark_the_events(line):
     vlines = [s for s in fu.layout.shapes if s.line.dash == "dot"]
     assert len(vlines) == len(line.events)
     assert sorted({round(s.x0, 9) for s in vlines}) == sorted({round(e["value"] / DEG, 9) for e in line.events})
-    fe = figures.eigen_locus_figure(line)
+    fe = line_figures.eigen_locus_figure(line)
     locus = fe.data[0]
     # the colourbar title sits on top in two short lines (a vertical one was cut off)
     cb = locus.marker.colorbar.title
@@ -140,7 +140,7 @@ def test_line_figures_mark_the_events(line):
     hopf = [t for t in marked if t.name.startswith("hopf")][0]
     # a Hopf point shows the pair nearest the imaginary axis: conjugates, small real part
     assert _arr(hopf.y)[0] == pytest.approx(-_arr(hopf.y)[1]) and abs(_arr(hopf.x)[0]) < 0.2
-    assert "hopf" in figures.events_html(line)
+    assert "hopf" in line_figures.events_html(line)
 
 
 def test_point_panel_warns_on_a_table_breakpoint(section):
@@ -184,7 +184,7 @@ def test_panel_texts_fit_the_narrow_panel(section, line):
     assert panel.replace("<br>", " ") == long["title"]
     assert figures.stability_map_figure(sec).layout.title.text == long["title"]  # export: one line
     assert "e-32" not in figures._fmt_row("beta", -1.9e-32 * DEG) and ">0<" in figures._fmt_row("beta", -1.9e-32)
-    assert "overflow-y:auto" in figures.events_html(line)
+    assert "overflow-y:auto" in line_figures.events_html(line)
 
 
 def test_a_limited_point_names_its_limit_beside_what_the_trim_needed():
@@ -212,7 +212,7 @@ def test_exported_figures_label_events_and_keep_the_legend_inside(section, line)
     stability map's horizontal legend below the plot was cut off at 900 x 700."""
     from aeset.app.style import EVENT_STYLE
 
-    fu = figures.line_controls_figure(line)
+    fu = line_figures.line_controls_figure(line)
     words = [a.text for a in fu.layout.annotations if a.text in {w for _, _, w in EVENT_STYLE.values()}]
     assert sorted(words) == sorted(EVENT_STYLE[e["type"]][2] for e in line.events) and words
     fig = figures.stability_map_figure(section)

@@ -55,7 +55,8 @@ def test_a_saturated_normalised_surface_is_reported_without_degrees():
 
 
 def test_section_stores_the_units_and_the_explorer_shows_them():
-    from aeset.app.figures import line_controls_figure, point_html
+    from aeset.app.figures import point_html
+    from aeset.app.line_figures import line_controls_figure
 
     spec = SectionSpec("jsbsim:T38", "reduced", ("alpha", "beta", "omega_v"),
                        (AxisSpec("alpha", 2 * DEG, 12 * DEG, 4), AxisSpec("beta", -4 * DEG, 4 * DEG, 3)),
