@@ -153,7 +153,6 @@ class LiveWorker:
         self.idle.set()
         self._stamp = -math.inf  # time.monotonic() of the last request
         self.gaps: deque = deque(maxlen=GAPS_KEPT)  # the current drag's last gaps between requests (s)
-        self.stamps: deque = deque(maxlen=10_000)  # the requests' time.monotonic() (bench/app_live.py)
 
     def request(self, target) -> None:
         with self._cond:
@@ -165,7 +164,6 @@ class LiveWorker:
             else:
                 self.gaps.append(gap)
             self._stamp = now
-            self.stamps.append(now)
             self.cancel_final.set()
             self.idle.clear()
             if not self._started:

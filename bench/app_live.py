@@ -93,6 +93,18 @@ def drag(page, uuid, lo, hi, v0, v1, steps, pause):
     page.mouse.up()
 
 
+def record_requests(worker) -> list:
+    """The time.monotonic() of each slider message the tab's LiveWorker gets from now on."""
+    stamps, request = [], worker.request
+
+    def recorded(target):
+        stamps.append(time.monotonic())
+        request(target)
+
+    worker.request = recorded
+    return stamps
+
+
 def pct(xs, q):
     xs = sorted(xs)
     return xs[min(len(xs) - 1, int(q * len(xs)))] if xs else float("nan")
@@ -151,6 +163,7 @@ def main(argv=None) -> int:
         page.evaluate(RECORDER)
         tab.set_folder("Live", True)  # collapsed by default
         time.sleep(1.0)  # the folder's opening animation
+        stamps = record_requests(s.live_worker)
         h = s.live_panel.sliders[args.slider]
         uuid = h._impl.uuid
         page.locator(f"[id='{uuid}']").scroll_into_view_if_needed()
@@ -170,7 +183,6 @@ def main(argv=None) -> int:
         rows = analyse(rec, clicks_before)
         session_error = s.message if s.error else ""
         steps, finals = s.live_worker.steps, s.live_worker.finals
-        stamps = list(s.live_worker.stamps)
         tab.close()
     gap_ms = sorted(1e3 * (b - a) for a, b in zip(stamps, stamps[1:]) if b - a < 1.0)  # within drags
     gaps = (statistics.median(gap_ms) if gap_ms else float("nan"), pct(gap_ms, 0.9))

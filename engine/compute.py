@@ -221,10 +221,12 @@ class Grid:
 
     ``y`` (P, m): each point's constraint values in ``names`` order (SI); ``problems``: one
     TrimProblem per flight condition, point i's being ``problems[group[i]]``; ``lower``, ``upper``
-    (n + m,): the region X x U (the union over the flight conditions).
+    (n + m,): the region X x U (the union over the flight conditions).  ``warm``: a warm start's
+    grid (``engine/warm.py``): its solves return their inverse Jacobians (``record_jacobians``) and
+    solve all flight conditions' points in one Newton batch (``batch_conditions``).
     """
 
-    def __init__(self, spec: SectionSpec, aircraft: Aircraft):
+    def __init__(self, spec: SectionSpec, aircraft: Aircraft, *, warm: bool = False):
         self.spec = spec
         self.aircraft = aircraft
         self.system = SYSTEMS[spec.system]
@@ -263,8 +265,7 @@ class Grid:
         self.lower = np.min([p.lower for p in self.problems], axis=0)
         self.upper = np.max([p.upper for p in self.problems], axis=0)
         self.range = self.problems[0].range
-        self.record_jacobians = False  # solves return their inverse Jacobians (a warm start's)
-        self.batch_conditions = False  # one Newton batch over all flight conditions (a warm start's)
+        self.record_jacobians = self.batch_conditions = warm
 
     def solve(self, idx: np.ndarray, z0: np.ndarray | None, options: TrimOptions, jacobian_inverse=None):
         """Trim grid points idx from seeds z0 (or default guesses), stepping with the inverse
@@ -311,7 +312,7 @@ def compute(spec: SectionSpec, *, aircraft: Aircraft | None = None, extra_dirs=(
     t0 = time.perf_counter()
     ac = aircraft if aircraft is not None else resolve_aircraft(spec, extra_dirs)
     validate_spec(spec, ac)
-    grid = Grid(spec, ac)
+    grid = Grid(spec, ac, warm=warm_start is not None)
     st = State(grid.P, grid.k)
     prog = Progress(progress, cancel, grid.P)
     options = spec.options if warm_start is None or multistart else drag_options(spec.options)
@@ -363,7 +364,7 @@ def _assemble(grid: Grid, st: State, ac: Aircraft, spec: SectionSpec, alternates
     lin = empty_linearization(P, n, m)
     att = np.flatnonzero(st.status == ATTAINABLE)
     x[att], u[att] = st.z[att, :n], st.z[att, n:]
-    linearise_points(grid, lin, att, x, u, point_analysis)
+    linearise_points(grid, lin, att, x, u, point_analysis, over_conditions=grid.batch_conditions)
     shape = grid.shape
     data = {
         "x": x.reshape(shape + (n,)), "u": u.reshape(shape + (m,)),

@@ -106,8 +106,8 @@ def warm_fill(grid, st, warm, options, progress, alternates: list, flood, multis
     check_compatible(grid, warm)
     points = np.arange(grid.P)
     idx, seeds, jac = warm_seeds(grid, warm)
-    grid.record_jacobians = True  # for the next warm start
-    grid.batch_conditions = True  # few iterations a point: one batch over all flight conditions
+    if not (grid.record_jacobians and grid.batch_conditions):
+        raise ValueError("warm_fill needs a warm start's grid: Grid(spec, aircraft, warm=True)")
     st.keep_jacobians()
     if idx.size:
         st.store(idx, grid.solve(idx, seeds, options, jacobian_inverse=jac))
@@ -171,14 +171,15 @@ def point_analysis_data(sec, spec, aircraft) -> dict:
     return {k: v.reshape(grid.shape + v.shape[1:]) for k, v in lin.items()}
 
 
-def linearise_points(grid, lin: dict, att: np.ndarray, x: np.ndarray, u: np.ndarray, point_analysis: bool) -> None:
+def linearise_points(grid, lin: dict, att: np.ndarray, x: np.ndarray, u: np.ndarray, point_analysis: bool,
+                     over_conditions: bool = False) -> None:
     """``fill_linearization`` of the grid points ``att`` (flat; x, u (P, n), (P, m)) into ``lin``:
-    per flight condition, or (a warm start's drag step: A, eigenvalues and classes only) in one
-    batch over all of them, as ``solve_over`` solves them."""
+    per flight condition, or (``over_conditions`` without ``point_analysis``: a warm start's drag
+    step, A, eigenvalues and classes only) in one batch over all of them, as ``solve_over`` solves them."""
     from .linearise import fill_linearization
 
     groups = np.unique(grid.group[att])
-    if groups.size > 1 and grid.batch_conditions and not point_analysis:
+    if groups.size > 1 and over_conditions and not point_analysis:
         fill_linearization(lin, att, problem_over(grid, att), x[att], u[att], point_analysis=False)
         return
     for g in groups:

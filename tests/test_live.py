@@ -166,7 +166,7 @@ def test_a_cancel_stops_the_exact_step_between_its_phases():
 
     prev = compute(BASE, boundaries=False)
     spec = replace(BASE, mach=0.41)
-    grid = Grid(spec, resolve_aircraft(spec))
+    grid = Grid(spec, resolve_aircraft(spec), warm=True)
     solves, orig = [], grid.solve
 
     def recorded(idx, z0, options, jacobian_inverse=None):
@@ -202,7 +202,7 @@ def test_a_warm_start_over_many_flight_conditions_is_one_batch_with_the_same_tri
     grid.record_jacobians = True
     idx = np.flatnonzero(np.all(np.isfinite(prev.seeds), axis=1))
     assert np.unique(grid.group[idx]).size == 6
-    per_condition = grid.solve(idx, prev.seeds[idx], spec.options)  # batch_conditions off: one batch each
+    per_condition = grid.solve(idx, prev.seeds[idx], spec.options)  # a cold grid's: one batch each
     one = solve_over(grid, idx, prev.seeds[idx], spec.options)
     for k in ("status", "converged", "iterations", "limit"):
         np.testing.assert_array_equal(one[k], per_condition[k], err_msg=k)
