@@ -44,7 +44,7 @@ from .status import ATTAINABLE
 from .trim import TrimOptions, TrimProblem, empty_linearization, linearize
 from .units import display_value
 from .validity import check_grid_size, check_spans
-from .warm import drag_options, linearise_points, solve_over, warm_fill
+from .warm import drag_options, linearise_points, seed_slope, solve_over, warm_fill
 
 CONDITION_AXES = ("altitude", "mach")
 MAX_POINTS = 200_000
@@ -342,6 +342,7 @@ def compute(spec: SectionSpec, *, aircraft: Aircraft | None = None, extra_dirs=(
     sec = _assemble(grid, st, ac, spec, alternates, time.perf_counter() - t0, point_analysis)
     if warm_start is not None:
         sec.attrs["warm_start"] = 1
+        sec.seed_slope = seed_slope(grid, warm_start, sec.seeds)
         sec.attrs["warm_branch_points"] = int(moved)
         sec.attrs["options"] = options.as_dict()  # a drag step's are looser (``warm.drag_options``)
     if boundaries and len(grid.shape) >= 2:

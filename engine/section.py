@@ -71,6 +71,10 @@ class Section:
     # in memory only, with ``seeds`` for a warm-started section: (P, k, k) the inverse Newton Jacobians
     # the solutions were found with, NaN where none; the next warm start steps with them (engine/reuse.py)
     jacobian_inverses: np.ndarray | None = field(default=None, repr=False, compare=False)
+    # in memory only, for a section warm-started from one that differs in one flight-condition or fixed
+    # value: how its solutions moved from that one's (engine/warm.py seed_slope); the next warm start
+    # extrapolates its seeds along it
+    seed_slope: dict | None = field(default=None, repr=False, compare=False)
 
     @property
     def shape(self) -> tuple[int, ...]:

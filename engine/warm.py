@@ -7,6 +7,12 @@ than the cold start's single default guess and the waves of continuation from it
 Algorithm (``warm_fill``):
 1. Seed: every grid point that was attainable in ``warm`` is trimmed from its own old solution,
    all in one batched Newton solve.
+   When ``warm`` was itself warm-started from a section that differs from it in the one value
+   that differs between ``warm`` and the new section (a drag along one slider), each seed is
+   extrapolated along the step between the two (``seed_slope``: a secant predictor), at most
+   ``MAX_EXTRAPOLATION`` times that step: the Newton iteration then starts an order of the step
+   closer (a Mach sweep of the 40 x 40 reduced f16-sl section: 1.15 iterations an attainable
+   point instead of 3.8, x_cg 3.3 instead of 5.0; the same labels).
 2. Fallback: points whose seed failed, or that had none, are reached by the usual flood from
    converged neighbours (``flood.flood``, all axes), then points no flood reached get a
    default-guess trim (so each has a reason), as a cold compute does.
@@ -31,6 +37,7 @@ measures the label agreement over Mach and x_cg sweeps, ``tests/test_live.py`` a
 """
 from __future__ import annotations
 
+import json
 from dataclasses import replace
 
 import numpy as np
@@ -42,6 +49,11 @@ ATTAINABLE = Status.ATTAINABLE
 # a drag step's Newton tolerances (steps relative to the ranges, residual): its classes need far
 # less than the exact step's 1e-10 and 1e-9, which the exact step then reaches in one or two steps
 DRAG_TOL = 1e-6
+
+
+MAX_EXTRAPOLATION = 2.0  # a seed is extrapolated at most this many times the last step's change
+# the scalars a drag moves (besides the fixed values); everything else in the spec must be equal
+MOVED = ("mach", "altitude", "x_cg", "h_x", "mass")
 
 
 def drag_options(options):
@@ -57,17 +69,82 @@ def check_compatible(grid, warm) -> None:
         raise SpecError(f"warm start: the section is of another system ({warm.attrs.get('system')!r})")
 
 
+def _parameters(spec: dict, fixed: dict, values: dict, fingerprint) -> dict:
+    """A section's drag parameters (``MOVED``, 'fixed:NAME') and 'other': the rest of its spec."""
+    out = {k: float(values[k]) if values.get(k) is not None else None for k in MOVED}
+    out.update({f"fixed:{k}": float(v) for k, v in fixed.items()})
+    rest = {k: v for k, v in spec.items() if k not in MOVED + ("fixed", "title")}
+    out["other"] = json.dumps(rest, sort_keys=True, default=str) + str(fingerprint)
+    return out
+
+
+def grid_parameters(grid) -> dict:
+    spec, ac = grid.spec, grid.aircraft
+    return _parameters(spec.to_dict(), spec.fixed_dict, {"mach": spec.mach, "altitude": spec.altitude,
+                       "x_cg": ac.x_cg, "h_x": ac.h_x, "mass": ac.mass}, ac.fingerprint)
+
+
+def section_parameters(sec) -> dict | None:
+    a = sec.attrs
+    if not isinstance(a.get("spec"), dict) or "condition" not in a:
+        return None
+    return _parameters(a["spec"], dict(a.get("fixed", {})), {**a["condition"], **{k: a.get(k) for k in MOVED[2:]}},
+                       a.get("fingerprint"))
+
+
+def _moved(new: dict, old: dict) -> str | None:
+    """The one drag parameter that differs between two sections' parameters (else None)."""
+    if new.keys() != old.keys() or new["other"] != old["other"]:
+        return None
+    keys = [k for k in new if k != "other" and new[k] != old[k]]
+    ok = len(keys) == 1 and new[keys[0]] is not None and old[keys[0]] is not None
+    return keys[0] if ok else None
+
+
+def seed_slope(grid, warm, seeds: np.ndarray) -> dict | None:
+    """How a warm-started section's solutions ``seeds`` (P, k) moved from ``warm``'s, when the two
+    differ in one drag parameter: {"parameters": the new section's, "key", "step": its change,
+    "dz": (P, k) the change of each solution, NaN where either did not converge}; else None."""
+    old = section_parameters(warm)
+    if warm.seeds is None or warm.seeds.shape != seeds.shape or old is None:
+        return None
+    new = grid_parameters(grid)
+    key = _moved(new, old)
+    if key is None:
+        return None
+    return {"parameters": new, "key": key, "step": new[key] - old[key], "dz": seeds - warm.seeds}
+
+
+def predicted_seeds(grid, warm) -> np.ndarray | None:
+    """``warm.seeds`` extrapolated to the new section along ``warm.seed_slope`` (a secant predictor),
+    if the new section differs from ``warm`` in the same one parameter, at most ``MAX_EXTRAPOLATION``
+    times that step; seeds without a slope stay; None if there is nothing to extrapolate along."""
+    slope = warm.seed_slope
+    if slope is None or slope["dz"].shape != warm.seeds.shape:
+        return None
+    new = grid_parameters(grid)
+    key = slope["key"]
+    if _moved(new, slope["parameters"]) != key:
+        return None
+    s = (new[key] - slope["parameters"][key]) / slope["step"]
+    if not abs(s) <= MAX_EXTRAPOLATION:
+        return None
+    dz = slope["dz"]
+    return np.where(np.isfinite(dz), warm.seeds + s * dz, warm.seeds)
+
+
 def warm_seeds(grid, warm) -> tuple[np.ndarray, np.ndarray, np.ndarray | None]:
     """Flat indices of the seeded points, their (x, u) seeds, (k,) rows, and the inverse Jacobians
     they were found with (k, k; NaN: none) or None: every converged point of a section computed in
-    this process (``Section.seeds``, ``Section.jacobian_inverses``), else (a section read from a
-    file) its attainable points."""
+    this process (``Section.seeds``, ``Section.jacobian_inverses``; extrapolated along its
+    ``seed_slope``, ``predicted_seeds``), else (a section read from a file) its attainable points."""
     P = grid.P
     if warm.seeds is not None and warm.seeds.shape == (P, grid.k):
         idx = np.flatnonzero(np.all(np.isfinite(warm.seeds), axis=1))
         jac = warm.jacobian_inverses
         jac = jac[idx] if jac is not None and jac.shape == (P, grid.k, grid.k) else None
-        return idx, warm.seeds[idx], jac
+        z = predicted_seeds(grid, warm)
+        return idx, (warm.seeds if z is None else z)[idx], jac
     x = np.asarray(warm.data["x"], dtype=float).reshape(P, -1)
     u = np.asarray(warm.data["u"], dtype=float).reshape(P, -1)
     z = np.concatenate([x, u], axis=1)

@@ -222,3 +222,41 @@ def test_a_warm_start_over_many_flight_conditions_is_one_batch_with_the_same_tri
     for g in np.unique(grid.group[att]):
         i = att[grid.group[att] == g]
         np.testing.assert_allclose(A[i], state_matrix(grid.problems[g], x[i], u[i]), rtol=1e-12, atol=1e-12)
+
+
+def test_a_drag_along_one_value_extrapolates_its_seeds():
+    """A section warm-started from one that differs in one value (Mach) keeps how its solutions
+    moved (``Section.seed_slope``); the next warm start along that value seeds each point at the
+    linear extrapolation (``warm.predicted_seeds``): fewer Newton iterations than from the last
+    solutions, and the cold labels.  Another value moved too, or a step too long: no extrapolation."""
+    from aeset.engine.compute import Grid, resolve_aircraft
+    from aeset.engine.warm import MAX_EXTRAPOLATION, predicted_seeds, warm_seeds
+
+    drag = dict(boundaries=False, multistart=False, point_analysis=False)
+    s0 = compute(replace(BASE, mach=0.41), warm_start=compute(BASE, boundaries=False), **drag)
+    s1 = compute(replace(BASE, mach=0.42), warm_start=s0, **drag)
+    slope = s1.seed_slope
+    assert slope["key"] == "mach" and slope["step"] == pytest.approx(0.01, abs=1e-12)
+    both = np.all(np.isfinite(s0.seeds), axis=1) & np.all(np.isfinite(s1.seeds), axis=1)
+    assert both.sum() > 100
+    np.testing.assert_allclose(slope["dz"][both], s1.seeds[both] - s0.seeds[both], rtol=0, atol=1e-15)
+    assert not np.any(np.isfinite(slope["dz"][~both]))
+
+    spec = replace(BASE, mach=0.435)  # 1.5 times the last step
+    grid = Grid(spec, resolve_aircraft(spec), warm=True)
+    idx, seeds, _ = warm_seeds(grid, s1)
+    expected = np.where(both[idx, None], s1.seeds[idx] + 1.5 * slope["dz"][idx], s1.seeds[idx])
+    np.testing.assert_allclose(seeds, expected, rtol=0, atol=1e-12)
+
+    predicted = compute(spec, warm_start=s1, **drag)
+    plain = compute(spec, warm_start=replace(s1, seed_slope=None), **drag)
+    att = predicted.attainable
+    # 4.0 against 5.9 a point when this was written
+    assert predicted["iterations"][att].mean() < 0.8 * plain["iterations"][att].mean()
+    cold = compute(spec, boundaries=False)
+    assert np.mean(np.all(_labels(cold) == _labels(predicted), axis=-1)) >= 0.995
+    assert predicted.seed_slope["key"] == "mach"
+
+    for other in (replace(BASE, mach=0.44, x_cg=0.33), replace(BASE, mach=0.42 + 0.01 * (MAX_EXTRAPOLATION + 0.5))):
+        assert predicted_seeds(Grid(other, resolve_aircraft(other), warm=True), s1) is None
+    assert compute(replace(BASE, mach=0.42), boundaries=False, warm_start=s1).seed_slope is None  # nothing moved
