@@ -131,7 +131,7 @@ class LiveSteps:
             redraw_curves(self.view, sec)
             self.say(f"exact {describe(values, key)}: {int(sec.attainable.sum())} of {sec.attainable.size} "
                      f"attainable, boundary curves drawn")
-        done = replace(sec, jacobian_inverses=None, seed_slope=None)  # the caches keep the section, not the solver's state
+        done = replace(sec, jacobian_inverses=None, seed_slope=None, front_tries=None)  # the caches keep the section, not the solver's state
         app._remember(spec, done)
         threading.Thread(target=app.cache.store, args=(spec, done), daemon=True).start()
 

@@ -44,7 +44,7 @@ from .status import ATTAINABLE
 from .trim import TrimOptions, TrimProblem, empty_linearization, linearize
 from .units import display_value
 from .validity import check_grid_size, check_spans
-from .warm import drag_options, linearise_points, seed_slope, solve_over, warm_fill
+from .warm import drag_options, linearise_points, solve_over, warm_fill, warm_section
 
 CONDITION_AXES = ("altitude", "mach")
 MAX_POINTS = 200_000
@@ -221,10 +221,8 @@ class Grid:
 
     ``y`` (P, m): each point's constraint values in ``names`` order (SI); ``problems``: one
     TrimProblem per flight condition, point i's being ``problems[group[i]]``; ``lower``, ``upper``
-    (n + m,): the region X x U (the union over the flight conditions).  ``warm``: a warm start's
-    grid (``engine/warm.py``): its solves return their inverse Jacobians (``record_jacobians``) and
-    solve all flight conditions' points in one Newton batch (``batch_conditions``).
-    """
+    (n + m,): the region X x U (the union over the flight conditions).  ``warm``: a warm start's grid
+    (``engine/warm.py``): solves keep their inverse Jacobians and batch all flight conditions."""
 
     def __init__(self, spec: SectionSpec, aircraft: Aircraft, *, warm: bool = False):
         self.spec = spec
@@ -319,7 +317,7 @@ def compute(spec: SectionSpec, *, aircraft: Aircraft | None = None, extra_dirs=(
     alternates: list = []
     prog(0, "start")
     if warm_start is not None:
-        moved = warm_fill(grid, st, warm_start, options, prog, alternates, flood,
+        moved, tries = warm_fill(grid, st, warm_start, options, prog, alternates, flood,
                           coarse_points(grid.shape) if multistart else np.zeros(0, dtype=int), step=not multistart)
     elif len(grid.shape) < 3:
         fill(grid, st, np.arange(grid.P), None, options, prog, 0, alternates, seed_first=False)
@@ -341,10 +339,7 @@ def compute(spec: SectionSpec, *, aircraft: Aircraft | None = None, extra_dirs=(
     prog(grid.P, "linearising")
     sec = _assemble(grid, st, ac, spec, alternates, time.perf_counter() - t0, point_analysis)
     if warm_start is not None:
-        sec.attrs["warm_start"] = 1
-        sec.seed_slope = seed_slope(grid, warm_start, sec.seeds)
-        sec.attrs["warm_branch_points"] = int(moved)
-        sec.attrs["options"] = options.as_dict()  # a drag step's are looser (``warm.drag_options``)
+        warm_section(sec, grid, warm_start, options, moved, tries)
     if boundaries and len(grid.shape) >= 2:
         from .curves import add_boundaries
 

@@ -75,6 +75,9 @@ class Section:
     # value: how its solutions moved from that one's (engine/warm.py seed_slope); the next warm start
     # extrapolates its seeds along it
     seed_slope: dict | None = field(default=None, repr=False, compare=False)
+    # in memory only, for a live drag step: its failed front points and their neighbours' solutions
+    # at their last try (engine/front.py); the next drag step leaves out those nothing changed for
+    front_tries: dict | None = field(default=None, repr=False, compare=False)
 
     @property
     def shape(self) -> tuple[int, ...]:

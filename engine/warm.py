@@ -42,6 +42,7 @@ from dataclasses import replace
 
 import numpy as np
 
+from . import front
 from .errors import SpecError
 from .status import Status
 
@@ -174,12 +175,14 @@ def solve_over(grid, idx: np.ndarray, z0, options, jacobian_inverse=None) -> dic
 
 
 def warm_fill(grid, st, warm, options, progress, alternates: list, flood, multistart_points,
-              step: bool = False) -> int:
+              step: bool = False) -> tuple[int, dict | None]:
     """Fill ``st`` for every grid point from ``warm`` (see the module docstring); returns the
-    number of points where the warm start followed another branch than the continuation.
+    number of points where the warm start followed another branch than the continuation, and
+    (a drag step) its failed front tries (``engine/front.py``, for ``Section.front_tries``).
     ``step``: a live drag step (no multi-start points): the flood tries a failing point from
-    one neighbour (again only from neighbours that converge later), and points that neither a
-    seed nor the flood reaches keep the reason ``warm`` gave them, instead of a default-guess trim."""
+    one neighbour (again only from neighbours that converge later), leaves out front points that
+    keep failing (``front.unchanged``), and points that neither a seed nor the flood reaches keep
+    the reason ``warm`` gave them, instead of a default-guess trim."""
     check_compatible(grid, warm)
     points = np.arange(grid.P)
     idx, seeds, jac = warm_seeds(grid, warm)
@@ -194,10 +197,12 @@ def warm_fill(grid, st, warm, options, progress, alternates: list, flood, multis
     if not np.any(st.converged):  # nothing carried over: a cold start
         centre = np.array([grid.P // 2])
         st.store(centre, grid.solve(centre, None, options.for_start()))
-    flood(grid, st, points, options, progress, 0, None, once=step)
-    if step:
+    if step:  # front points that keep failing are left out a step or two (engine/front.py)
+        skipped = front.unchanged(grid, st, warm.front_tries)
+        flood(grid, st, np.setdiff1d(points, skipped), options, progress, 0, None, once=True)
         _keep_reasons(grid, st, warm, points[~st.attempted])
-        return 0
+        return 0, front.record(grid, st, warm.front_tries, skipped)
+    flood(grid, st, points, options, progress, 0, None)
     # the coarse multi-start of a cold compute: islands, and the branch continuation would take;
     # each phase starts with a progress call, where a cancel (a newer live target) stops it
     sub = multistart_points
@@ -225,7 +230,15 @@ def warm_fill(grid, st, warm, options, progress, alternates: list, flood, multis
         zz_far = r["z"][both][diff > 1e-4]
         progress(int(np.sum(st.converged)), "other branches")
         moved = _follow_continuation(grid, st, far, zz_far, warm_z, warm_ok, options, alternates, flood)
-    return moved
+    return moved, None
+
+
+def warm_section(sec, grid, warm, options, moved: int, tries: dict | None) -> None:
+    """What a warm-started section ``sec`` records: that it was, its points on another branch, its
+    Newton options (a drag step's are looser, ``drag_options``), and in memory its ``seed_slope``
+    and (a drag step) its failed front tries (``engine/front.py``)."""
+    sec.attrs.update(warm_start=1, warm_branch_points=int(moved), options=options.as_dict())
+    sec.seed_slope, sec.front_tries = seed_slope(grid, warm, sec.seeds), tries
 
 
 def point_analysis_data(sec, spec, aircraft) -> dict:

@@ -260,3 +260,52 @@ def test_a_drag_along_one_value_extrapolates_its_seeds():
     for other in (replace(BASE, mach=0.44, x_cg=0.33), replace(BASE, mach=0.42 + 0.01 * (MAX_EXTRAPOLATION + 0.5))):
         assert predicted_seeds(Grid(other, resolve_aircraft(other), warm=True), s1) is None
     assert compute(replace(BASE, mach=0.42), boundaries=False, warm_start=s1).seed_slope is None  # nothing moved
+
+
+def test_a_drag_step_leaves_out_front_points_nothing_changed_for():
+    """Front points (unconverged, next to a converged one) that failed keep their reason for up to
+    ``front.SKIPS`` drag steps while no neighbour converged anew or moved by more than
+    ``front.MOVE`` of a range (``engine/front.py``); the drag steps keep the cold labels."""
+    from types import SimpleNamespace
+
+    from aeset.engine import front
+    from aeset.engine.compute import Grid, resolve_aircraft
+    from aeset.engine.flood import neighbours
+
+    drag = dict(boundaries=False, multistart=False, point_analysis=False)
+    prev = compute(BASE, boundaries=False)
+    steps = []
+    for m in (0.41, 0.42, 0.43, 0.44, 0.45):
+        spec = replace(BASE, mach=m)
+        prev = compute(spec, warm_start=prev, **drag)
+        steps.append(prev)
+        cold = compute(spec, boundaries=False)
+        assert np.mean(np.all(_labels(cold) == _labels(prev), axis=-1)) >= 0.995
+    first = steps[0].front_tries
+    conv = np.all(np.isfinite(steps[0].seeds), axis=1)
+    assert first["points"].size > 10 and not np.any(conv[first["points"]])
+    assert np.all(np.any(np.isfinite(first["seeds"][..., 0]), axis=1))  # each has a converged neighbour
+    counts = np.concatenate([s.front_tries["skipped"] for s in steps])
+    assert counts.max() == front.SKIPS and counts.min() == 0
+    left_out = steps[1].front_tries["points"][steps[1].front_tries["skipped"] > 0]
+    np.testing.assert_array_equal(steps[1]["status"].ravel()[left_out], steps[0]["status"].ravel()[left_out])
+
+    # the rule itself, on the first step's front: nothing changed -> all left out
+    spec = replace(BASE, mach=0.42)
+    grid = Grid(spec, resolve_aircraft(spec), warm=True)
+    st = SimpleNamespace(z=steps[0].seeds.copy(), converged=conv.copy())
+    np.testing.assert_array_equal(front.unchanged(grid, st, first), first["points"])
+    p = int(first["points"][0])
+    off = next(d[0] for j, d in enumerate(neighbours(grid.shape)) if np.isfinite(first["seeds"][0, j, 0]))
+    st.z[p + off] += 2 * front.MOVE * grid.range  # a neighbour's solution moved
+    assert p not in front.unchanged(grid, st, first)
+    st.z[p + off] -= 2 * front.MOVE * grid.range
+    lost = [d[0] for jj, d in enumerate(neighbours(grid.shape)) if not np.isfinite(first["seeds"][0, jj, 0])
+            and d[1][p]]
+    if lost:  # a neighbour that had not converged has
+        st.converged[p + lost[0]] = True
+        st.z[p + lost[0]] = st.z[p + off]
+        assert p not in front.unchanged(grid, st, first)
+        st.converged[p + lost[0]] = False
+    tired = dict(first, skipped=np.full(first["points"].size, front.SKIPS, dtype=np.int16))
+    assert front.unchanged(grid, st, tired).size == 0
