@@ -121,32 +121,53 @@ class Piston:
         return p, (pt - p) * self.ram + p, env.get("atmosphere/T-R") / 1.8
 
     def manifold_pa(self, env, rpm, throttle):
-        p, p_ram, _ = self.air(env)
+        return self._manifold(self.air(env)[1], rpm, (1.0 - throttle) ** 2 * self.z_throttle)
+
+    def _manifold(self, p_ram, rpm, zt):
         speed = rpm * self.stroke / 360.0
         with np.errstate(divide="ignore"):
             ze = np.where(speed > 0, self.peak_speed / np.where(speed > 0, speed, 1.0), 999999.0)
-        zt = (1.0 - throttle) ** 2 * self.z_throttle
         return p_ram * ze / (ze + self.z_airbox + zt)
 
     def power_hp(self, env, rpm, throttle, mixture):
         """Shaft power (hp) at engine speed ``rpm`` (arrays broadcast together)."""
-        p, _, T = self.air(env)
-        MAP = self.manifold_pa(env, rpm, throttle)
-        gamma = 1.3
-        with np.errstate(divide="ignore", invalid="ignore"):
-            mratio = np.minimum(np.where(MAP < 1.0, self.cr, p / MAP), self.cr)
-        eta = (gamma - 1.0) / gamma + (self.cr - mratio) / (gamma * (self.cr - 1.0))
-        m_air = self.v_d * (rpm / 60.0) / 2.0 * self.ve * eta * MAP / (R_AIR * T)
-        phi = 1.3 * mixture * 101325.0 / p
-        m_fuel = m_air * phi / 14.7
-        pph = m_fuel * 2.2046 * 3600.0
-        speed = rpm * self.stroke / 360.0
-        fmep = -self.fmep_dynamic * speed * 0.3048 - self.fmep_static
-        indicated = pph / self.isfc * self.mixture(phi / 14.7) - self.friction_hp
-        pumping = ((MAP - p) * self.ve + fmep) * self.v_d * rpm / (self.cycles * 22371.0)
-        return indicated + pumping
+        return self.curve(env, throttle, mixture)(rpm)
+
+    def curve(self, env, throttle, mixture):
+        """The shaft power (hp) against engine speed at these points' air, throttle and mixture:
+        ``curve(rpm, rows=None)``, the parts that do not depend on the speed computed once."""
+        return _PistonCurve(self, env, throttle, mixture)
 
     def quantity(self, env, what, rpm, throttle):
         if what == "map-inhg":
             return self.manifold_pa(env, rpm, throttle) / INHG
         return None
+
+
+class _PistonCurve:
+    def __init__(self, eng, env, throttle, mixture):
+        p, p_ram, T = eng.air(env)
+        phi = 1.3 * mixture * 101325.0 / p
+        self.eng = eng
+        self.parts = {"p": p, "p_ram": p_ram, "T": T, "phi": phi, "eta_mix": eng.mixture(phi / 14.7),
+                      "zt": (1.0 - throttle) ** 2 * eng.z_throttle}
+
+    def __call__(self, rpm, rows=None):
+        """Power (hp) at engine speeds ``rpm`` for the points ``rows`` (all, broadcast, if None)."""
+        e, c = self.eng, self.parts
+        if rows is not None:
+            c = {k: v[rows] if np.size(v) > 1 else v for k, v in c.items()}
+        p, T, phi = c["p"], c["T"], c["phi"]
+        MAP = e._manifold(c["p_ram"], rpm, c["zt"])
+        gamma = 1.3
+        with np.errstate(divide="ignore", invalid="ignore"):
+            mratio = np.minimum(np.where(MAP < 1.0, e.cr, p / MAP), e.cr)
+        eta = (gamma - 1.0) / gamma + (e.cr - mratio) / (gamma * (e.cr - 1.0))
+        m_air = e.v_d * (rpm / 60.0) / 2.0 * e.ve * eta * MAP / (R_AIR * T)
+        m_fuel = m_air * phi / 14.7
+        pph = m_fuel * 2.2046 * 3600.0
+        speed = rpm * e.stroke / 360.0
+        fmep = -e.fmep_dynamic * speed * 0.3048 - e.fmep_static
+        indicated = pph / e.isfc * c["eta_mix"] - e.friction_hp
+        pumping = ((MAP - p) * e.ve + fmep) * e.v_d * rpm / (e.cycles * 22371.0)
+        return indicated + pumping

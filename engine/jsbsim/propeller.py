@@ -99,27 +99,34 @@ class Propeller:
 
     def coefficients(self, J, pitch, mtip):
         """(C_T, C_P) with the factors and the tip-Mach corrections."""
-        if self.variable:
-            ct, cp = self.ct(J, pitch), self.cp(J, pitch)
-        else:
-            ct, cp = self.ct(J), self.cp(J)
-        ct = ct * self.ct_factor
-        cp = cp * self.cp_factor
-        if self.ct_mach is not None:
-            ct = ct * self.ct_mach(mtip)
-        if self.cp_mach is not None:
-            cp = cp * self.cp_mach(mtip)
-        return ct, cp
+        return self._ct(J, pitch, mtip), self._cp(J, pitch, mtip)
 
-    def at(self, rpm, pitch, vel, rho, a):
-        """Thrust (lbf), power absorbed (ft lbf/s), J and tip Mach at propeller speed ``rpm``."""
+    def _ct(self, J, pitch, mtip):
+        ct = (self.ct(J, pitch) if self.variable else self.ct(J)) * self.ct_factor
+        return ct * self.ct_mach(mtip) if self.ct_mach is not None else ct
+
+    def _cp(self, J, pitch, mtip):
+        cp = (self.cp(J, pitch) if self.variable else self.cp(J)) * self.cp_factor
+        return cp * self.cp_mach(mtip) if self.cp_mach is not None else cp
+
+    def _flow(self, rpm, vel, a):
+        """(revolutions per second, J, tip Mach) at propeller speed ``rpm``."""
         rps = rpm / 60.0
         with np.errstate(divide="ignore", invalid="ignore"):
             J = np.where(rps > 0.01, vel / (self.D * np.where(rps > 0.01, rps, 1.0)), vel / self.D)
-        mtip = np.sqrt((rps * self.D * math.pi) ** 2 + vel * vel) / a
+        return rps, J, np.sqrt((rps * self.D * math.pi) ** 2 + vel * vel) / a
+
+    def at(self, rpm, pitch, vel, rho, a):
+        """Thrust (lbf), power absorbed (ft lbf/s), J and tip Mach at propeller speed ``rpm``."""
+        rps, J, mtip = self._flow(rpm, vel, a)
         ct, cp = self.coefficients(J, pitch, mtip)
         n = np.maximum(rps, 0.01)
         return ct * rps * rps * self.D ** 4 * rho, cp * n ** 3 * self.D ** 5 * rho, J, mtip
+
+    def power(self, rpm, pitch, vel, rho, a):
+        """Power absorbed (ft lbf/s) alone, as ``at`` gives it (the speed solver's balance)."""
+        rps, J, mtip = self._flow(rpm, vel, a)
+        return self._cp(J, pitch, mtip) * np.maximum(rps, 0.01) ** 3 * self.D ** 5 * rho
 
     def induced_velocity(self, thrust, vel, rho):
         s = vel * np.abs(vel) + 2.0 * thrust / (rho * self.area)

@@ -10,7 +10,7 @@ of motion (docs/jsbsim.md says why):
   solves the balance; where the engine cannot hold that speed at the blade angle's stop (or
   over-speeds at the other), the angle stays at the stop and n solves the balance.
 Roots: the highest sign change from surplus to deficit on a geometric grid of speeds (the stable
-root JSBSim's time marching settles on), then bracketed Illinois iterations to 1e-12 relative.
+root JSBSim's time marching settles on), then paired secant steps in that bracket to 1e-13 relative.
 """
 from __future__ import annotations
 
@@ -19,16 +19,24 @@ import numpy as np
 HP = 550.0   # ft lbf/s per hp
 GRID = 28
 ITERATIONS = 60
+PAIR = 0.2   # tau's factor (the error a secant step leaves, relative to its change squared)
 
 
 def solve_bracketed(f, lo, hi, rtol=1e-13):
-    """Roots of f in [lo, hi] by the Illinois method, lo, hi arrays (N,).
+    """Roots of f in [lo, hi], lo, hi arrays (N,): the highest sign change from f > 0 to f <= 0
+    on a geometric grid, then paired secant steps inside that bracket to a width of ``rtol``.
 
     ``f(x, rows)`` is the function at values ``x`` for the points ``rows`` (indices into the N
     points, one a value): the grid search evaluates every point at all its grid values in one
-    call, then each iteration evaluates only the points whose bracket is still wider than
-    ``rtol`` (a point that has converged costs nothing more).  Where f does not change sign on
-    the grid the end with the smaller |f| is returned."""
+    call, then each step evaluates the points still live at two values in one call, x -+ tau
+    around the current estimate x, tau = PAIR (last change of x)^2 / x (about the error
+    left after a superlinear step, at least rtol / 4).  Both values narrow the bracket (their
+    signs), the secant through them is the next estimate (inside the bracket, else the bracket's
+    own secant, else its middle); once the pair straddles the root the bracket is the pair.
+    From the grid's 13 % cells that is 3-4 calls to 1e-13 where Illinois' regula falsi took
+    7-35 (it stalled when one end's value was already ~0: the secant then fell on that end and
+    the bracket was halved from the other, ~20 halvings).  Where f does not change sign on the
+    grid the end with the smaller |f| is returned."""
     n = np.size(lo)
     xs = lo[None, :] * (hi / lo)[None, :] ** np.linspace(0.0, 1.0, GRID)[:, None]
     fs = f(xs.ravel(), np.tile(np.arange(n), GRID)).reshape(GRID, n)
@@ -37,33 +45,41 @@ def solve_bracketed(f, lo, hi, rtol=1e-13):
     cols = np.arange(n)
     ok = idx >= 0
     i = np.where(ok, idx, 0)
-    a, b = xs[i, cols], xs[i + 1, cols]
+    a, b = xs[i, cols], xs[i + 1, cols]      # a < b, f(a) > 0 >= f(b)
     fa, fb = fs[i, cols], fs[i + 1, cols]
     end = np.where(np.abs(fs[0]) < np.abs(fs[-1]), xs[0], xs[-1])
-    side = np.zeros(n, dtype=int)
+    x = _inside(_secant(a, fa, b, fb), a, b)
+    dx = 0.5 * (b - a)
     live = np.flatnonzero(ok)
     for _ in range(ITERATIONS):
         if live.size == 0:
             break
-        al, bl, fal, fbl = a[live], b[live], fa[live], fb[live]
-        with np.errstate(divide="ignore", invalid="ignore"):
-            c = np.where(fal != fbl, bl - fbl * (bl - al) / (fbl - fal), 0.5 * (al + bl))
-        c = np.where((c > np.minimum(al, bl)) & (c < np.maximum(al, bl)), c, 0.5 * (al + bl))
-        fc = f(c, live)
-        left = fc * fal > 0     # root in [c, b]
-        sl = side[live]
-        a[live] = np.where(left, c, al)
-        b[live] = np.where(left, bl, c)
-        # Illinois: halve the retained end's value when the same end is kept twice
-        fb[live] = np.where(left, np.where(sl == 1, 0.5 * fbl, fbl), fc)
-        fa[live] = np.where(left, fc, np.where(sl == -1, 0.5 * fal, fal))
-        side[live] = np.where(left, 1, -1)
-        done = (np.abs(b[live] - a[live]) <= rtol * np.abs(b[live])) | (fc == 0)
-        live = live[~done]
+        xl, al, bl, fal, fbl = x[live], a[live], b[live], fa[live], fb[live]
+        eps = 0.25 * rtol * bl
+        tau = np.minimum(np.maximum(PAIR * dx[live] ** 2 / xl, eps), 0.25 * (bl - al))
+        x1, x2 = np.maximum(xl - tau, al + eps), np.minimum(xl + tau, bl - eps)
+        v = f(np.concatenate([x1, x2]), np.concatenate([live, live]))
+        f1, f2 = v[:live.size], v[live.size:]
+        for xi, fi in ((x1, f1), (x2, f2)):
+            up, down = (fi > 0) & (xi > al), (fi <= 0) & (xi < bl)
+            al, fal = np.where(up, xi, al), np.where(up, fi, fal)
+            bl, fbl = np.where(down, xi, bl), np.where(down, fi, fbl)
+        xn = _secant(x1, f1, x2, f2)
+        xn = np.where((xn > al) & (xn < bl), xn, _inside(_secant(al, fal, bl, fbl), al, bl))
+        xn = np.where(f1 == 0, x1, np.where(f2 == 0, x2, xn))
+        a[live], b[live], fa[live], fb[live] = al, bl, fal, fbl
+        dx[live], x[live] = np.abs(xn - xl), xn
+        live = live[~((bl - al <= rtol * np.abs(bl)) | (f1 == 0) | (f2 == 0))]
+    return np.where(ok, x, end)
+
+
+def _secant(a, fa, b, fb):
     with np.errstate(divide="ignore", invalid="ignore"):
-        root = np.where(fa != fb, b - fb * (b - a) / (fb - fa), 0.5 * (a + b))
-    root = np.where((root >= np.minimum(a, b)) & (root <= np.maximum(a, b)), root, 0.5 * (a + b))
-    return np.where(ok, root, end)
+        return np.where(fa != fb, b - fb * (b - a) / (fb - fa), 0.5 * (a + b))
+
+
+def _inside(x, a, b):
+    return np.where((x > a) & (x < b), x, 0.5 * (a + b))
 
 
 class PropUnit:
@@ -89,39 +105,47 @@ class PropUnit:
         if key in env.values:
             return env.values[key]
         n = env.n
-        prop, eng = self.prop, self.engine
+        prop = self.prop
         local = prop.local_velocity(env, cg_in)
         vel = local[0]
         rho = env.get("atmosphere/rho-slugs_ft3") * np.ones(n)
         a = env.get("atmosphere/a-fps") * np.ones(n)
         throttle = np.broadcast_to(np.asarray(throttle, dtype=float), (n,))
-        extra = eng.inputs(env, self._sfx()) if hasattr(eng, "inputs") else {}
+        extra = self.engine.inputs(env, self._sfx()) if hasattr(self.engine, "inputs") else {}
+        power = EnginePower(self.engine, env, throttle, extra)
+        governed = prop.variable and prop.constant_speed
+        if governed:
+            advance = np.broadcast_to(np.asarray(env.get("fcs/advance-pos-norm" + self._sfx()), dtype=float), (n,))
+            gov = prop.min_rpm + (prop.max_rpm - prop.min_rpm) * advance
+        # the points whose balance has the same inputs (a Jacobian's rows perturbing a surface, or
+        # a rate the propeller does not see) are solved once: same inputs, same steady state
+        cols = [vel, rho, a, throttle] + ([gov] if governed else []) + power.inputs()
+        first, inverse = _distinct(np.stack([np.broadcast_to(c, (n,)) for c in cols], axis=1))
+        m = first.size
+        g = prop.gear_ratio
 
         def balance(rpm, pitch, rows=None):
             """Power surplus (ft lbf/s) at propeller speeds and blade angles given for the
-            points ``rows`` (indices, one a value; all N points in order if None)."""
-            if rows is None:
-                rows = np.arange(n)
-            pick = (lambda x: np.broadcast_to(x, (n,))[rows])
-            p_eng = engine_power(eng, _Rows(env, rows), rpm * prop.gear_ratio, pick(throttle),
-                                 {k: pick(v) for k, v in extra.items()}) * HP
-            _, p_abs, _, _ = prop.at(rpm, pitch, pick(vel), pick(rho), pick(a))
-            return p_eng - p_abs
+            distinct points ``rows`` (indices into ``first``, one a value; all of them if None)."""
+            r = first if rows is None else first[rows]
+            return power(rpm * g, r) * HP - prop.power(rpm, pitch, vel[r], rho[r], a[r])
 
-        lo = np.full(n, self.rpm_span[0])
-        hi = np.full(n, self.rpm_span[1])
-        pitch = np.full(n, prop.min_pitch)
-        if prop.variable and prop.constant_speed:
-            advance = np.broadcast_to(np.asarray(env.get("fcs/advance-pos-norm" + self._sfx()), dtype=float), (n,))
-            gov = prop.min_rpm + (prop.max_rpm - prop.min_rpm) * advance
-            at_stop_lo = balance(gov, np.full(n, prop.min_pitch)) <= 0   # cannot hold gov even at fine pitch
-            at_stop_hi = balance(gov, np.full(n, prop.max_pitch)) >= 0   # over-speeds even at coarse pitch
-            pitch = self._pitch(balance, gov, n)
+        lo = np.full(m, self.rpm_span[0])
+        hi = np.full(m, self.rpm_span[1])
+        pitch = np.full(m, prop.min_pitch)
+        if governed:
+            gov_m = gov[first]
+            at_stop = balance(np.tile(gov_m, 2), np.repeat([prop.min_pitch, prop.max_pitch], m),
+                              np.tile(np.arange(m), 2))
+            at_stop_lo = at_stop[:m] <= 0   # cannot hold gov even at fine pitch
+            at_stop_hi = at_stop[m:] >= 0   # over-speeds even at coarse pitch
+            pitch = self._pitch(balance, gov_m, m)
             pitch = np.where(at_stop_lo, prop.min_pitch, np.where(at_stop_hi, prop.max_pitch, pitch))
             free = at_stop_lo | at_stop_hi
-            rpm = np.where(free, self._rpm(balance, pitch, lo, hi, n), gov)
+            rpm = np.where(free, self._rpm(balance, pitch, lo, hi, m), gov_m)
         else:
-            rpm = self._rpm(balance, pitch, lo, hi, n)
+            rpm = self._rpm(balance, pitch, lo, hi, m)
+        rpm, pitch = rpm[inverse], pitch[inverse]
         thrust, p_abs, J, mtip = prop.at(rpm, pitch, vel, rho, a)
         vi = prop.induced_velocity(thrust, vel, rho)
         out = {"ct": thrust / (rho * (rpm / 60.0) ** 2 * prop.D ** 4), "rpm": rpm, "pitch": pitch, "thrust": thrust, "power": p_abs, "J": J, "mtip": mtip,
@@ -134,9 +158,9 @@ class PropUnit:
         steady blade angle: zero at every steady state (there can be several: a windmilling
         propeller's power curve may fold)."""
         s = self.steady(env, throttle, cg_in)
-        p_eng = engine_power(self.engine, env, rpm * self.prop.gear_ratio, s["throttle"], s["extra"]) * HP
+        p_eng = EnginePower(self.engine, env, s["throttle"], s["extra"])(rpm * self.prop.gear_ratio) * HP
         rho, a = env.get("atmosphere/rho-slugs_ft3"), env.get("atmosphere/a-fps")
-        _, p_abs, _, _ = self.prop.at(rpm, s["pitch"], s["local"][0], rho, a)
+        p_abs = self.prop.power(rpm, s["pitch"], s["local"][0], rho, a)
         return (p_eng - p_abs) / np.maximum(np.abs(p_abs), 1.0)
 
     def _rpm(self, balance, pitch, lo, hi, n):
@@ -172,30 +196,43 @@ class PropUnit:
         return self.prop.loads(env, cg_in, s["local"], s["thrust"], s["rpm"], s["power"], s["vi"])
 
 
-def engine_power(eng, env, rpm, throttle, extra):
-    """The engine's shaft power (hp) for throttle positions in [0, 1]; beyond, continued with the
-    secant slope of the last 0.1 (the lever stops there: no attainable point sees it, but Newton's
-    iterate can come back where a piston's manifold pressure would fall again past full throttle)."""
-    t = np.clip(throttle, 0.0, 1.0)
-    hp = eng.power_hp(env, rpm, t, **extra)
-    if np.any(t != throttle):
-        hi = (eng.power_hp(env, rpm, np.ones_like(t), **extra) - eng.power_hp(env, rpm, np.full_like(t, 0.9), **extra)) / 0.1
-        lo = (eng.power_hp(env, rpm, np.full_like(t, 0.1), **extra) - eng.power_hp(env, rpm, np.zeros_like(t), **extra)) / 0.1
-        hp = hp + np.where(throttle > 1.0, hi * (throttle - 1.0), np.where(throttle < 0.0, lo * throttle, 0.0))
-    return hp
+class EnginePower:
+    """The engine's shaft power (hp) against its speed at each point's throttle, the parts that do
+    not depend on the speed computed once (``engine.curve``).  Throttle positions in [0, 1]; beyond,
+    continued with the secant slope of the last 0.1 (the lever stops there: no attainable point
+    sees it, but Newton's iterate can come back where a piston's manifold pressure would fall
+    again past full throttle)."""
+
+    def __init__(self, eng, env, throttle, extra):
+        t = np.clip(throttle, 0.0, 1.0)
+        self.curve = eng.curve(env, t, **extra)
+        self.excess = np.where(throttle > 1.0, throttle - 1.0, np.where(throttle < 0.0, throttle, 0.0))
+        self.ends = None
+        if np.any(t != throttle):   # the end intervals' curves: (1, 0.9) above, (0.1, 0) below
+            self.ends = [eng.curve(env, np.full_like(t, v), **extra) for v in (1.0, 0.9, 0.1, 0.0)]
+
+    def inputs(self) -> list:
+        """The per-point values the power depends on besides the speed (arrays or scalars)."""
+        return list(self.curve.parts.values())
+
+    def __call__(self, rpm, rows=None):
+        """Power (hp) at engine speeds ``rpm`` for the points ``rows`` (indices; all if None)."""
+        hp = self.curve(rpm, rows)
+        if self.ends is None:
+            return hp
+        ex = self.excess if rows is None else self.excess[rows]
+        out = np.flatnonzero(ex)
+        if out.size:
+            r = out if rows is None else rows[out]
+            x = np.broadcast_to(rpm, ex.shape)[out]
+            c1, c09, c01, c0 = self.ends
+            slope = np.where(ex[out] > 0, (c1(x, r) - c09(x, r)) / 0.1, (c01(x, r) - c0(x, r)) / 0.1)
+            hp = np.array(np.broadcast_to(hp, ex.shape), dtype=float)
+            hp[out] += slope * ex[out]
+        return hp
 
 
-class _Rows:
-    """An environment view of some of its points, ``rows`` (indices, repeats allowed: the grid
-    search asks for every point at several values at once)."""
-
-    def __init__(self, env, rows):
-        self.env = env
-        self.rows = rows
-        self.n = len(rows)
-
-    def get(self, name):
-        v = self.env.get(name)
-        if np.ndim(v) == 0 or np.size(v) == 1:
-            return v
-        return v[..., self.rows]
+def _distinct(rows: np.ndarray):
+    """(index of each distinct row's first occurrence, index of each row's distinct row)."""
+    _, first, inverse = np.unique(rows, axis=0, return_index=True, return_inverse=True)
+    return first, inverse.ravel()

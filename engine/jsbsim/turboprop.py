@@ -43,10 +43,28 @@ class TurboProp:
         return self.idle_n1 + throttle * (self.max_n1 - self.idle_n1)
 
     def power_hp(self, env, rpm, throttle):
-        hp = self.power_table(rpm, self.n1(throttle)) * self.vc(env)
-        return np.minimum(hp, self.max_power) if self.max_power > 0 else hp
+        return self.curve(env, throttle)(rpm)
+
+    def curve(self, env, throttle):
+        """The shaft power (hp) against engine speed at these points' throttle and flight
+        condition: ``curve(rpm, rows=None)``, EnginePowerVC and N1 evaluated once."""
+        return _TurboPropCurve(self, self.vc(env), self.n1(throttle))
 
     def quantity(self, env, what, rpm, throttle):
         if what == "n1":
             return self.n1(throttle)
         return None
+
+
+class _TurboPropCurve:
+    def __init__(self, eng, vc, n1):
+        self.eng = eng
+        self.parts = {"vc": vc, "n1": n1}
+
+    def __call__(self, rpm, rows=None):
+        """Power (hp) at engine speeds ``rpm`` for the points ``rows`` (all, broadcast, if None)."""
+        vc, n1 = self.parts["vc"], self.parts["n1"]
+        if rows is not None:
+            vc, n1 = (v[rows] if np.size(v) > 1 else v for v in (vc, n1))
+        hp = self.eng.power_table(rpm, n1) * vc
+        return np.minimum(hp, self.eng.max_power) if self.eng.max_power > 0 else hp

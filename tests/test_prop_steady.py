@@ -1,0 +1,145 @@
+"""The propeller's steady speed solver (engine/jsbsim/steady.py, solve_bracketed): the root the
+grid selects, to 1e-13 relative, in a few calls, also where the function has a kink or a jump
+at the root; and on the c172p's own power balance, every point to the root scipy's brentq finds
+in the same grid cell."""
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from scipy.optimize import brentq
+
+from aeset.engine.jsbsim import steady
+from aeset.engine.jsbsim.steady import GRID, solve_bracketed
+
+
+class Counted:
+    """f(x, rows) of per-point functions g(x, r), counting calls and each point's evaluations."""
+
+    def __init__(self, g, n):
+        self.g, self.calls, self.evals = g, 0, np.zeros(n, dtype=int)
+
+    def __call__(self, x, rows):
+        self.calls += 1
+        np.add.at(self.evals, rows, 1)
+        return self.g(np.asarray(x, dtype=float), np.asarray(rows))
+
+
+ROOTS = np.array([950.0, 1234.5678, 2222.0, 2700.0])
+
+
+def _solve(g):
+    f = Counted(g, ROOTS.size)
+    x = solve_bracketed(f, np.full(ROOTS.size, 300.0), np.full(ROOTS.size, 8100.0))
+    return x, f
+
+
+def test_smooth_power_balance_converges_to_1e13_in_few_calls():
+    # a piston-like surplus: engine power ~ linear in speed, absorbed ~ cube
+    x, f = _solve(lambda x, r: 50.0 * x * (1.0 - (x / ROOTS[r]) ** 2))
+    np.testing.assert_allclose(x, ROOTS, rtol=1e-13)
+    assert f.calls <= 1 + 4, f.calls
+
+
+@pytest.mark.parametrize("ratio", [10.0, 0.1])
+def test_kink_at_the_root_still_converges_superlinearly(ratio):
+    """A table breakpoint at the root: slope changes by ``ratio`` there (Illinois stalled on
+    such ends: the secant fell on the near-zero end and the far end was halved ~20 times)."""
+    def g(x, r):
+        d = x / ROOTS[r] - 1.0
+        return np.where(d < 0, -d, -ratio * d) * 1e5
+    x, f = _solve(g)
+    np.testing.assert_allclose(x, ROOTS, rtol=1e-13)
+    assert f.calls <= 1 + 8, f.calls
+
+
+def test_jump_at_the_root_is_bisected_to_the_tolerance():
+    x, f = _solve(lambda x, r: np.where(x < ROOTS[r], 1.0, -1.0))
+    np.testing.assert_allclose(x, ROOTS, rtol=1e-13)
+    assert f.calls <= 1 + steady.ITERATIONS
+
+
+def test_highest_surplus_to_deficit_change_is_the_root():
+    """Three roots (a windmilling fold): surplus, deficit, surplus, deficit; the highest
+    change from surplus to deficit is the stable speed JSBSim's time march settles on."""
+    x, _ = _solve(lambda x, r: -(x - 600.0) * (x - 900.0) * (x - ROOTS[r] - 1000.0))
+    np.testing.assert_allclose(x, ROOTS + 1000.0, rtol=1e-13)
+
+
+def test_no_sign_change_gives_the_end_with_the_smaller_value():
+    x, _ = _solve(lambda x, r: x + 0.0 * r)
+    np.testing.assert_array_equal(x, 300.0)
+
+
+def test_c172p_balance_every_point_at_brentqs_root_in_seven_calls():
+    """The c172p's own power balance at 200 random states (speed, throttle, alpha, rates): each
+    propeller speed is the root brentq finds in the grid cell the solver chose, to 1e-12, and
+    the batch needed at most six paired steps after the grid (the old Illinois iterations
+    took up to 35 on ~8 % of a section's points)."""
+    from aeset.engine import FlightCondition, load_aircraft
+
+    ac = load_aircraft("jsbsim:c172p")
+    unit = ac.model.m.engines[0].engine
+    rng = np.random.default_rng(3)
+    n = 200
+    fc = FlightCondition.from_speed(1500.0, 50.0, "jsbsim")
+    z = np.zeros(n)
+    u = {"elevator": z, "aileron": z, "rudder": z, "throttle": rng.uniform(0.0, 1.0, n)}
+    env, _ = ac.model.env_for(rng.uniform(-0.05, 0.25, n), z, *rng.uniform(-0.3, 0.3, (3, n)),
+                              rng.uniform(20.0, 75.0, n), u, fc, 0.0)
+    seen = []
+    solve = steady.solve_bracketed
+
+    def spy(f, lo, hi, rtol=1e-13):
+        c = Counted(lambda x, rows: f(x, rows), np.size(lo))
+        out = solve(c, lo, hi, rtol)
+        seen.append((f, lo, hi, out, c))
+        return out
+
+    steady.solve_bracketed = spy
+    try:
+        rpm = env.get("propulsion/engine/propeller-rpm")
+    finally:
+        steady.solve_bracketed = solve
+    (f, lo, hi, out, c), = seen
+    np.testing.assert_array_equal(np.sort(out), np.sort(rpm))   # distinct states: each solved once
+    assert c.calls <= 1 + 6, c.calls
+    xs = lo[0] * (hi[0] / lo[0]) ** np.linspace(0.0, 1.0, GRID)
+    for k in range(n):
+        g = lambda v: float(f(np.array([v]), np.array([k]))[0])  # noqa: E731
+        j = np.searchsorted(xs, out[k]) - 1
+        ref = brentq(g, xs[j], xs[j + 1], xtol=1e-14 * out[k], rtol=1e-15)
+        assert abs(out[k] - ref) <= 1e-12 * ref, (k, out[k], ref)
+
+
+def test_points_with_equal_inputs_are_solved_once_and_get_the_same_state():
+    """A Jacobian's rows that perturb only a surface or the roll rate (the propeller's x-axis
+    flow does not see p) have the point's propeller inputs: solved once, the same speed as
+    the point alone."""
+    from aeset.engine import FlightCondition, load_aircraft
+
+    ac = load_aircraft("jsbsim:c172p")
+    fc = FlightCondition.from_speed(1500.0, 50.0, "jsbsim")
+    base = dict(alpha=np.array([0.05, 0.1]), V=np.array([40.0, 60.0]), throttle=np.array([0.3, 0.7]))
+
+    def rpm(rep, p=0.0, elevator=0.0):
+        z = np.zeros(2 * rep)
+        u = {"elevator": z + elevator, "aileron": z, "rudder": z, "throttle": np.tile(base["throttle"], rep)}
+        pp = z + np.repeat(np.arange(rep), 2) * p
+        env, _ = ac.model.env_for(np.tile(base["alpha"], rep), z, pp, z, z, np.tile(base["V"], rep), u, fc, 0.0)
+        return env.get("propulsion/engine/propeller-rpm")
+
+    sizes = []
+    solve = steady.solve_bracketed
+
+    def spy(f, lo, hi, rtol=1e-13):
+        sizes.append(np.size(lo))
+        return solve(f, lo, hi, rtol)
+
+    steady.solve_bracketed = spy
+    try:
+        alone = rpm(1)
+        many = rpm(4, p=0.01, elevator=0.1)
+    finally:
+        steady.solve_bracketed = solve
+    assert sizes == [2, 2]
+    np.testing.assert_array_equal(many, np.tile(alone, 4))
