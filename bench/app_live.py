@@ -39,9 +39,24 @@ from aeset.app.studio import Studio
 
 AIM_RATE, AIM_RELEASE = 10.0, 0.150
 RECORDER = r"""() => {
-  const rec = window.__live = {slider: [], frames: [], down: [], up: []};
+  const rec = window.__live = {slider: [], frames: [], down: [], up: [], moves: [], long: [], posts: []};
   addEventListener('mousedown', e => rec.down.push(e.timeStamp), true);
   addEventListener('mouseup', e => rec.up.push(e.timeStamp), true);
+  // where the page's time goes: each mouse move as the page handles it, its main thread's long
+  // tasks (> 50 ms: rendering, message handling), and each message the page hands to its
+  // websocket worker (viser's client sends through a Worker; slider values are among them)
+  addEventListener('mousemove', e => rec.moves.push(performance.now()), true);
+  try {
+    new PerformanceObserver(l => { for (const e of l.getEntries()) rec.long.push([e.startTime, e.duration]); })
+      .observe({type: 'longtask', buffered: true});
+  } catch (e) {}
+  // animation-frame callbacks (three.js renders the scene in one): their time, apart from the rest
+  rec.raf = [];
+  const raf = window.requestAnimationFrame.bind(window);
+  window.requestAnimationFrame = cb => raf(t => { const t0 = performance.now(); try { cb(t); } finally {
+    rec.raf.push([t0, performance.now() - t0]); } });
+  const post = Worker.prototype.postMessage;
+  Worker.prototype.postMessage = function (...a) { rec.posts.push(performance.now()); return post.apply(this, a); };
   const seen = new Set();
   new MutationObserver(muts => {
     const t = performance.now();
@@ -81,16 +96,21 @@ def track(page, uuid):
     return box["x"], box["y"] + box["height"] / 2, box["width"]
 
 
-def drag(page, uuid, lo, hi, v0, v1, steps, pause):
-    """Mouse down on the thumb at v0, ``steps`` moves to v1, mouse up."""
+def drag(page, uuid, lo, hi, v0, v1, steps, pause) -> list:
+    """Mouse down on the thumb at v0, ``steps`` moves to v1, mouse up; returns how long each
+    move took to return (Playwright's move returns once the page has handled the event)."""
     x, y, w = track(page, uuid)
     px = lambda v: x + (v - lo) / (hi - lo) * w  # noqa: E731
     page.mouse.move(px(v0), y)
     page.mouse.down()
+    took = []
     for i in range(1, steps + 1):
+        t = time.perf_counter()
         page.mouse.move(px(v0 + (v1 - v0) * i / steps), y)
+        took.append(time.perf_counter() - t)
         time.sleep(pause)
     page.mouse.up()
+    return took
 
 
 def record_requests(worker) -> list:
@@ -137,6 +157,32 @@ def analyse(rec, n_before):
     return out
 
 
+def page_time(rec, n_before, move_took) -> dict:
+    """Over the drags: the gaps between mouse moves and between messages to the websocket worker
+    as the page made them, the time Playwright's moves took, and the page's long tasks (ms)."""
+    gaps = {"moves": [], "posts": []}
+    long_ms = busy = span = frames = 0.0
+    n_long = n_frames = 0
+    for t_down, t_up in zip(rec["down"][n_before:], rec["up"][n_before:]):
+        inside = [d for start, d in rec["raf"] if t_down <= start <= t_up]
+        frames += sum(inside)
+        n_frames += len(inside)
+        for k in gaps:
+            ts = [t for t in rec[k] if t_down <= t <= t_up]
+            gaps[k] += [b - a for a, b in zip(ts, ts[1:])]
+        for start, dur in rec["long"]:
+            if t_down <= start <= t_up:
+                n_long += 1
+                long_ms = max(long_ms, dur)
+                busy += dur
+        span += t_up - t_down
+    med = lambda xs: statistics.median(xs) if xs else float("nan")  # noqa: E731
+    return {"move_gap_ms_median": med(gaps["moves"]), "post_gap_ms_median": med(gaps["posts"]),
+            "move_call_ms_median": 1e3 * med(move_took), "long_tasks": n_long, "long_task_ms_max": long_ms,
+            "long_task_share": busy / span if span else float("nan"),
+            "animation_frames": n_frames, "animation_frame_share": frames / span if span else float("nan")}
+
+
 def _median(xs):
     """(median of the finite values, how many, how many were NaN: a drag without that frame)."""
     ok = [x for x in xs if x == x]
@@ -149,6 +195,7 @@ def main(argv=None) -> int:
     ap.add_argument("--slider", default="x_cg", help="the Live slider dragged (x_cg, mach, altitude, fixed:omega_v)")
     ap.add_argument("--steps", type=int, default=40, help="mouse moves per drag")
     ap.add_argument("--pause", type=float, default=0.025, help="seconds between moves")
+    ap.add_argument("--idle", action="store_true", help="the server computes nothing for the slider (the page's own pace)")
     args = ap.parse_args(argv)
     errors = Errors()
     logging.getLogger("aeset.app").addHandler(errors)
@@ -171,9 +218,12 @@ def main(argv=None) -> int:
         lo, hi = float(h.min), float(h.max)
         clicks_before = page.evaluate("() => window.__live.down.length")  # the folder's own click
         ends = [lo + f * (hi - lo) for f in (0.5, 0.8, 0.2, 0.7, 0.3, 0.9)]
+        if args.idle:  # the page's own pace: slider messages reach the worker, which computes nothing
+            s.live_worker._step = lambda target, final: None
+        took = []
         for d in range(args.drags):
             v0, v1 = ends[d % len(ends)], ends[(d + 1) % len(ends)]
-            drag(page, uuid, lo, hi, v0, v1, args.steps, args.pause)
+            took += drag(page, uuid, lo, hi, v0, v1, args.steps, args.pause)
             s.live_wait(60)
             time.sleep(0.5)  # the last frames reach the page
         rec = page.evaluate("() => window.__live")
@@ -181,6 +231,7 @@ def main(argv=None) -> int:
             print("no slider values recorded:", {k: len(v) for k, v in rec.items()}, "server steps", s.live_worker.steps,
                   "x_cg", s.live_values.get(args.slider), file=sys.stderr)
         rows = analyse(rec, clicks_before)
+        pace = page_time(rec, clicks_before, took)
         session_error = s.message if s.error else ""
         steps, finals = s.live_worker.steps, s.live_worker.finals
         tab.close()
@@ -205,6 +256,12 @@ def main(argv=None) -> int:
           f"slider -> frame median {lat[0]:.0f} ms; server steps {steps}, exact {finals}; "
           f"gaps between slider messages at the server median {gaps[0]:.0f} ms, p90 {gaps[1]:.0f} ms; "
           f"server errors {len(errors.records) + bool(session_error)}")
+    print(f"the page: mouse moves {pace['move_gap_ms_median']:.0f} ms apart (median), each of Playwright's moves "
+          f"returned after {pace['move_call_ms_median']:.0f} ms; messages to the websocket worker "
+          f"{pace['post_gap_ms_median']:.0f} ms apart; {pace['long_tasks']} long tasks (longest "
+          f"{pace['long_task_ms_max']:.0f} ms), {100 * pace['long_task_share']:.0f} % of the drags' time; "
+          f"{pace['animation_frames']} animation-frame callbacks (the scene's render among them), "
+          f"{100 * pace['animation_frame_share']:.0f} %")
     for e in errors.records[:5]:
         print("server error:", e.splitlines()[0])
     if session_error:
@@ -212,7 +269,8 @@ def main(argv=None) -> int:
     print(json.dumps({"drags": rows, "updates_per_s": round(rate, 2), "release_to_final_ms_median": round(rel[0], 1),
                       "drags_without_final": rel[2], "release_to_curves_ms_median": round(rel_curves[0], 1),
                       "message_gap_ms_median": round(gaps[0], 1), "message_gap_ms_p90": round(gaps[1], 1),
-                      "server_errors": len(errors.records) + bool(session_error), "live_steps": steps, "exact_steps": finals}))
+                      "server_errors": len(errors.records) + bool(session_error), "live_steps": steps, "exact_steps": finals,
+                      "page": {k: round(v, 3) for k, v in pace.items()}, "idle": args.idle}))
     return 0
 
 
