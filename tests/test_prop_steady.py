@@ -143,3 +143,26 @@ def test_points_with_equal_inputs_are_solved_once_and_get_the_same_state():
         steady.solve_bracketed = solve
     assert sizes == [2, 2]
     np.testing.assert_array_equal(many, np.tile(alone, 4))
+
+
+def test_engine_power_beyond_the_lever_stops_continues_with_the_end_slopes():
+    """Throttle past 1 (or below 0): the power at the stop plus the secant slope of the last
+    0.1 times the excess, at every speed and for any subset of points (rows)."""
+    from aeset.engine import FlightCondition, load_aircraft
+    from aeset.engine.jsbsim.steady import EnginePower
+
+    ac = load_aircraft("jsbsim:c172p")
+    eng = ac.model.m.engines[0].engine.engine
+    fc = FlightCondition.from_speed(1500.0, 50.0, "jsbsim")
+    thr = np.array([-0.2, 0.5, 1.0, 1.3])
+    z = np.zeros(4)
+    env, _ = ac.model.env_for(z + 0.05, z, z, z, z, z + 50.0, {"elevator": z, "aileron": z, "rudder": z, "throttle": thr}, fc, 0.0)
+    mix = eng.inputs(env, "")
+    rpm = np.array([1900.0, 2100.0, 2300.0, 2500.0])
+    hp = lambda t: eng.power_hp(env, rpm, np.full(4, t), **mix)  # noqa: E731
+    want = np.array([hp(0.0)[0] - 0.2 * (hp(0.1)[0] - hp(0.0)[0]) / 0.1, hp(0.5)[1], hp(1.0)[2],
+                     hp(1.0)[3] + 0.3 * (hp(1.0)[3] - hp(0.9)[3]) / 0.1])
+    power = EnginePower(eng, env, thr, mix)
+    np.testing.assert_allclose(power(rpm), want, rtol=1e-14)
+    rows = np.array([3, 0, 0, 1])
+    np.testing.assert_allclose(power(rpm[rows], rows), want[rows], rtol=1e-14)

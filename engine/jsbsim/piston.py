@@ -22,6 +22,7 @@ import numpy as np
 
 from .functions import Table
 from .propeller import internal_table
+from .steady import SpeedCurve
 from .xml import Node
 
 INHG = 3386.38              # Pa per inHg (FGJSBBase)
@@ -144,7 +145,7 @@ class Piston:
         return None
 
 
-class _PistonCurve:
+class _PistonCurve(SpeedCurve):
     def __init__(self, eng, env, throttle, mixture):
         p, p_ram, T = eng.air(env)
         phi = 1.3 * mixture * 101325.0 / p
@@ -154,9 +155,7 @@ class _PistonCurve:
 
     def __call__(self, rpm, rows=None):
         """Power (hp) at engine speeds ``rpm`` for the points ``rows`` (all, broadcast, if None)."""
-        e, c = self.eng, self.parts
-        if rows is not None:
-            c = {k: v[rows] if np.size(v) > 1 else v for k, v in c.items()}
+        e, c = self.eng, self.taken(rows)
         p, T, phi = c["p"], c["T"], c["phi"]
         MAP = e._manifold(c["p_ram"], rpm, c["zt"])
         gamma = 1.3

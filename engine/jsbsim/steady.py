@@ -38,7 +38,11 @@ def solve_bracketed(f, lo, hi, rtol=1e-13):
     the bracket was halved from the other, ~20 halvings).  Where f does not change sign on the
     grid the end with the smaller |f| is returned."""
     n = np.size(lo)
-    xs = lo[None, :] * (hi / lo)[None, :] ** np.linspace(0.0, 1.0, GRID)[:, None]
+    t = np.linspace(0.0, 1.0, GRID)[:, None]
+    if n and np.all(lo == lo[0]) and np.all(hi == hi[0]):   # one grid for all (the same values)
+        xs = np.broadcast_to(lo[0] * (hi[0] / lo[0]) ** t, (GRID, n))
+    else:
+        xs = lo[None, :] * (hi / lo)[None, :] ** t
     fs = f(xs.ravel(), np.tile(np.arange(n), GRID)).reshape(GRID, n)
     change = (fs[:-1] > 0) & (fs[1:] <= 0)
     idx = np.where(change.any(axis=0), GRID - 2 - np.argmax(change[::-1], axis=0), -1)
@@ -208,8 +212,10 @@ class EnginePower:
         self.curve = eng.curve(env, t, **extra)
         self.excess = np.where(throttle > 1.0, throttle - 1.0, np.where(throttle < 0.0, throttle, 0.0))
         self.ends = None
-        if np.any(t != throttle):   # the end intervals' curves: (1, 0.9) above, (0.1, 0) below
-            self.ends = [eng.curve(env, np.full_like(t, v), **extra) for v in (1.0, 0.9, 0.1, 0.0)]
+        if np.any(t != throttle):   # the end interval's two curves, one call: (1, 0.9) above, (0.1, 0) below
+            up = throttle > 1.0
+            self.ends = eng.curve(env, np.where(up, 1.0, 0.1), **extra).stacked(
+                eng.curve(env, np.where(up, 0.9, 0.0), **extra), np.size(throttle))
 
     def inputs(self) -> list:
         """The per-point values the power depends on besides the speed (arrays or scalars)."""
@@ -225,11 +231,31 @@ class EnginePower:
         if out.size:
             r = out if rows is None else rows[out]
             x = np.broadcast_to(rpm, ex.shape)[out]
-            c1, c09, c01, c0 = self.ends
-            slope = np.where(ex[out] > 0, (c1(x, r) - c09(x, r)) / 0.1, (c01(x, r) - c0(x, r)) / 0.1)
+            v = self.ends(np.concatenate([x, x]), np.concatenate([r, r + self.excess.size]))
             hp = np.array(np.broadcast_to(hp, ex.shape), dtype=float)
-            hp[out] += slope * ex[out]
+            hp[out] += (v[:out.size] - v[out.size:]) / 0.1 * ex[out]
         return hp
+
+
+class SpeedCurve:
+    """An engine's power against its speed at N points: ``parts``, the per-point values that do
+    not depend on the speed (arrays (N,) or scalars), computed once (``engine.curve``)."""
+
+    parts: dict
+
+    def taken(self, rows) -> dict:
+        """The parts at the points ``rows`` (indices, repeats allowed; all, as they are, if None)."""
+        if rows is None:
+            return self.parts
+        return {k: v[rows] if np.size(v) > 1 else v for k, v in self.parts.items()}
+
+    def stacked(self, other: "SpeedCurve", n: int) -> "SpeedCurve":
+        """One curve of this curve's n points followed by ``other``'s (rows n.. are other's)."""
+        out = object.__new__(type(self))
+        out.__dict__.update(self.__dict__)
+        out.parts = {k: np.concatenate([np.broadcast_to(v, (n,)), np.broadcast_to(other.parts[k], (n,))])
+                     for k, v in self.parts.items()}
+        return out
 
 
 def _distinct(rows: np.ndarray):

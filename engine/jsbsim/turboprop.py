@@ -14,6 +14,7 @@ import numpy as np
 
 from .functions import compile_function, compile_table
 from .propeller import internal_table
+from .steady import SpeedCurve
 from .xml import Node
 
 
@@ -56,15 +57,14 @@ class TurboProp:
         return None
 
 
-class _TurboPropCurve:
+class _TurboPropCurve(SpeedCurve):
     def __init__(self, eng, vc, n1):
         self.eng = eng
         self.parts = {"vc": vc, "n1": n1}
 
     def __call__(self, rpm, rows=None):
         """Power (hp) at engine speeds ``rpm`` for the points ``rows`` (all, broadcast, if None)."""
-        vc, n1 = self.parts["vc"], self.parts["n1"]
-        if rows is not None:
-            vc, n1 = (v[rows] if np.size(v) > 1 else v for v in (vc, n1))
+        c = self.taken(rows)
+        vc, n1 = c["vc"], c["n1"]
         hp = self.eng.power_table(rpm, n1) * vc
         return np.minimum(hp, self.eng.max_power) if self.eng.max_power > 0 else hp
