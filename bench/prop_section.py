@@ -1,10 +1,11 @@
 """Benchmark: a propeller aircraft's section (the jsbsim-c172p-vg preset, V x gamma at 5,000 ft,
 full system) with the propeller's steady speed solved the old way and the new way, same process.
 
-Old: engine/jsbsim/steady.py of a baseline commit (default b8e577b, before the paired secant
-solver, the speed-independent engine parts computed once and the distinct-inputs solve),
-loaded from git and put in place of each engine's PropUnit; new: the checkout's.  The piston and
-propeller modules are the checkout's for both (same arithmetic as the baseline's).  Prints both
+Old: engine/jsbsim/steady.py, propeller.py, piston.py and turboprop.py of a baseline commit
+(default b8e577b, before the paired secant solver, the speed-independent engine parts computed
+once and the distinct-inputs solve), loaded from git: each engine's PropUnit is the old one, over
+copies of its engine and propeller with the old classes (their data are read the same way);
+new: the checkout's.  Prints both
 times (best of --repeat, alternating), the ratio, the calls each made to the propeller's power
 and whether the sections agree (status and stability equal, largest |x|, |u| difference at the
 attainable points); the load average before and after.  The last line is one JSON object.
@@ -13,6 +14,7 @@ attainable points); the load average before and after.  The last line is one JSO
 from __future__ import annotations
 
 import argparse
+import copy
 import dataclasses
 import json
 import os
@@ -26,19 +28,32 @@ import numpy as np
 
 from aeset.engine.aircraft import load_aircraft
 from aeset.engine.compute import compute
-from aeset.engine.jsbsim.propeller import Propeller
 from aeset.engine.jsbsim.steady import PropUnit
 from aeset.engine.presets import PRESETS
 
 ROOT = Path(__file__).resolve().parents[1]
 
 
-def old_steady(rev: str) -> types.ModuleType:
-    src = subprocess.run(["git", "show", f"{rev}:engine/jsbsim/steady.py"], cwd=ROOT, check=True,
+def old_module(rev: str, name: str) -> types.ModuleType:
+    """engine/jsbsim/<name>.py of commit ``rev`` as a module of the installed package."""
+    src = subprocess.run(["git", "show", f"{rev}:engine/jsbsim/{name}.py"], cwd=ROOT, check=True,
                          capture_output=True, text=True).stdout
-    mod = types.ModuleType("steady_" + rev)
-    exec(compile(src, f"{rev}:engine/jsbsim/steady.py", "exec"), mod.__dict__)
+    mod = types.ModuleType(f"aeset.engine.jsbsim._{name}_{rev}")
+    mod.__package__ = "aeset.engine.jsbsim"
+    exec(compile(src, f"{rev}:engine/jsbsim/{name}.py", "exec"), mod.__dict__)
     return mod
+
+
+def as_class(obj, cls):
+    out = copy.copy(obj)
+    out.__class__ = cls
+    return out
+
+
+def old_unit(rev: str, unit):
+    mods = {k: old_module(rev, k) for k in ("steady", "propeller", "piston", "turboprop")}
+    eng_cls = {"piston": mods["piston"].Piston, "turboprop": mods["turboprop"].TurboProp}[unit.kind]
+    return mods["steady"].PropUnit(as_class(unit.engine, eng_cls), as_class(unit.prop, mods["propeller"].Propeller), unit.index)
 
 
 def main():
@@ -52,12 +67,12 @@ def main():
     spec = dataclasses.replace(spec, axes=tuple(dataclasses.replace(a, count=args.n) for a in spec.axes))
     engines = load_aircraft(spec.aircraft).model.m.engines
     units = {"new": [e.engine for e in engines]}
-    old = old_steady(args.base)
-    units["old"] = [old.PropUnit(u.engine, u.prop, u.index) for u in units["new"]]
+    units["old"] = [old_unit(args.base, u) for u in units["new"]]
     assert all(isinstance(u, PropUnit) for u in units["new"]), "not a propeller aircraft"
     calls = {"old": 0, "new": 0}
     which = ["new"]
-    power, at = Propeller.power, Propeller.at
+    classes = {type(u.prop) for way in units.values() for u in way}
+    methods = {(c, k): c.__dict__[k] for c in classes for k in ("at", "power") if k in c.__dict__}
 
     def counted(fn):
         def wrapped(self, *a, **k):
@@ -65,7 +80,8 @@ def main():
             return fn(self, *a, **k)
         return wrapped
 
-    Propeller.power, Propeller.at = counted(power), counted(at)
+    for (c, k), fn in methods.items():
+        setattr(c, k, counted(fn))
     load0 = os.getloadavg()[0]
     compute(spec, boundaries=False)   # warm-up: tables, imports
     times = {"old": [], "new": []}
@@ -81,7 +97,8 @@ def main():
             times[way].append(time.perf_counter() - t)
     for e, u in zip(engines, units["new"]):
         e.engine = u
-    Propeller.power, Propeller.at = power, at
+    for (c, k), fn in methods.items():
+        setattr(c, k, fn)
     a, b = secs["old"], secs["new"]
     att = a.attainable & b.attainable
     out = {"preset": args.preset, "n": args.n, "base": args.base, "old_s": min(times["old"]), "new_s": min(times["new"]),
