@@ -20,33 +20,60 @@ def newton(problem, y: np.ndarray, z: np.ndarray, options, jac=None) -> dict:
     """Iterate every row of z (N, k) towards f = 0, g = y; z is updated in place.  Returns the
     status arrays (status, limit, limit_side, limit_value, iterations, residual_norm, converged).
     ``jac``: the per-point kept inverse Jacobians (``engine/reuse.Jacobians``); None: plain Newton."""
-    if jac is None:
-        jac = Jacobians(z.shape[0], z.shape[1], None)
-    N, k = z.shape
-    status = np.full(N, NOT_CONVERGED, dtype=np.int8)
-    limit = np.full(N, -1, dtype=np.int8)
-    side = np.zeros(N, dtype=np.int8)
-    limit_value = np.full(N, np.nan)
-    iterations = np.zeros(N, dtype=np.int16)
-    residual_norm = np.full(N, np.nan)
-    rows = lambda a, idx: a if a.ndim == 1 else a[idx]  # noqa: E731  shared (k,) or per point (N, k)
-    lower, upper, rng = problem.lower, problem.upper, problem.range
-    soft_lo = lower - options.excursion * rng
-    soft_hi = upper + options.excursion * rng
-    stop_lo = np.maximum(soft_lo, problem.hard_lower)
-    stop_hi = np.minimum(soft_hi, problem.hard_upper)
-    system = problem.system
-    active = np.arange(N)
-    before = np.full((N, k), np.nan)  # each point's iterate two steps back (the cycle check)
-    last = np.full((N, k), np.nan)
-    converged_idx = []
-    for _ in range(options.max_iterations):
-        if active.size == 0:
-            break
-        za, ya = z[active], y[active]
-        r = rows(rng, active)
-        with np.errstate(all="ignore"):  # a wild iterate is caught below, not warned about
-            F, J = jac.evaluate(problem.at(active), active, za, ya, options.fd_step)
+    it = Newton(problem, y, z, options, jac)
+    while it.iterating:
+        with np.errstate(all="ignore"):  # a wild iterate is caught in step, not warned about
+            F, J = it.jac.evaluate(problem.at(it.active), it.active, *it.request(), options.fd_step)
+        it.step(F, J)
+    rows = it.finishing()
+    with np.errstate(all="ignore"):
+        F = problem.at(rows, bounds=False).residual(z[rows], y[rows]) if rows.size else np.zeros((0, z.shape[1]))
+    return it.finish(F)
+
+
+class Newton:
+    """One batched Newton solve taken a step at a time, so that a caller can evaluate the steps
+    of several solves in one model call (``engine/lockstep.py``): while ``iterating``,
+    ``request()`` gives the (z, y) of the points ``active`` whose residual and Jacobian ``step``
+    takes; then ``finishing()`` the points whose final residual ``finish`` takes (the converged
+    ones, then the stopped ones; one evaluation) and returns ``newton``'s dict."""
+
+    def __init__(self, problem, y: np.ndarray, z: np.ndarray, options, jac=None):
+        if jac is None:
+            jac = Jacobians(z.shape[0], z.shape[1], None)
+        N, k = z.shape
+        self.problem, self.y, self.z, self.options, self.jac = problem, y, z, options, jac
+        self.status = np.full(N, NOT_CONVERGED, dtype=np.int8)
+        self.limit = np.full(N, -1, dtype=np.int8)
+        self.side = np.zeros(N, dtype=np.int8)
+        self.limit_value = np.full(N, np.nan)
+        self.iterations = np.zeros(N, dtype=np.int16)
+        self.residual_norm = np.full(N, np.nan)
+        lower, upper, rng = problem.lower, problem.upper, problem.range
+        soft_lo = lower - options.excursion * rng
+        soft_hi = upper + options.excursion * rng
+        self.stop_lo = np.maximum(soft_lo, problem.hard_lower)
+        self.stop_hi = np.minimum(soft_hi, problem.hard_upper)
+        self.active = np.arange(N)
+        self.before = np.full((N, k), np.nan)  # each point's iterate two steps back (the cycle check)
+        self.last = np.full((N, k), np.nan)
+        self.converged_idx = []
+        self.count = 0   # iterations taken
+
+    @property
+    def iterating(self) -> bool:
+        return self.active.size > 0 and self.count < self.options.max_iterations
+
+    def request(self) -> tuple[np.ndarray, np.ndarray]:
+        return self.z[self.active], self.y[self.active]
+
+    def step(self, F: np.ndarray, J: np.ndarray) -> None:
+        """One iteration of the points ``active`` given their residuals F (A, k) and Jacobians J."""
+        options, jac, system, z = self.options, self.jac, self.problem.system, self.z
+        active = self.active
+        k = z.shape[1]
+        za = z[active]
+        r = _rows(self.problem.range, active)
         lost = ~np.all(np.isfinite(F), axis=1)  # the equations themselves broke down
         J[lost] = np.eye(k)
         F[lost] = 0.0
@@ -55,54 +82,71 @@ def newton(problem, y: np.ndarray, z: np.ndarray, options, jac=None) -> dict:
         rel = np.max(np.abs(dz) / r, axis=1)
         factor = np.minimum(1.0, options.max_step / np.where(bad, 1.0, np.maximum(rel, 1e-300)))
         zn = za + np.where(bad[:, None], 0.0, factor[:, None] * dz)
-        over = np.maximum((zn - rows(stop_hi, active)) / r, (rows(stop_lo, active) - zn) / r)
+        over = np.maximum((zn - _rows(self.stop_hi, active)) / r, (_rows(self.stop_lo, active) - zn) / r)
         out = (np.max(over, axis=1) > 0) & ~bad
         retry, back = jac.judge(active, za, rel, (bad & ~lost) | out | (factor < 1.0))
         if np.any(retry):  # a kept inverse's step not taken (engine/reuse.py)
             zn[retry], bad, out = back, bad & ~retry, out & ~retry
         za = zn
         z[active] = za
-        iterations[active] += 1
+        self.iterations[active] += 1
         # stopped: singular Jacobian, non-finite equations, or an iterate past the excursion band
-        status[active[bad]] = SINGULAR_JACOBIAN
-        status[active[lost]] = NOT_CONVERGED
+        self.status[active[bad]] = SINGULAR_JACOBIAN
+        self.status[active[lost]] = NOT_CONVERGED
         if np.any(out):
             o = active[out]
-            mark_limit(system, o, za[out], over[out], za[out] > rows(lower, o) + 0.5 * rows(rng, o),
-                       status, limit, side, limit_value)
+            mark_limit(system, o, za[out], over[out], za[out] > _rows(self.problem.lower, o) + 0.5 * _rows(self.problem.range, o),
+                       self.status, self.limit, self.side, self.limit_value)
         done = (factor >= 1.0) & (rel < options.step_tol) & ~bad & ~out & ~retry
         # a Newton step (a fresh Jacobian) that lands where the point was two steps before, to the
         # convergence tolerance, repeats for ever: Newton's map is deterministic.  Stopped, not
         # converged (the f16's flap switch at alpha 5 deg: the loads jump across the equilibrium)
         fresh = ~(jac.kept[active] | retry | bad | out | done)
-        cycles = fresh & (np.max(np.abs(za - before[active]) / r, axis=1) <= options.step_tol)
-        before[active], last[active] = np.where(fresh[:, None], last[active], np.nan), za
-        converged_idx.append(active[done])
-        active = active[~(bad | out | done | cycles)]
-    conv = np.concatenate(converged_idx) if converged_idx else np.zeros(0, dtype=int)
-    if conv.size:
-        F = problem.at(conv, bounds=False).residual(z[conv], y[conv])
-        rn = np.max(np.abs(F), axis=1)
-        residual_norm[conv] = rn
-        ok = np.isfinite(rn) & (rn <= options.residual_tol)
-        zc = z[conv]
-        lo_c, hi_c, r_c = rows(lower, conv), rows(upper, conv), rows(rng, conv)
-        excess = np.maximum((zc - hi_c) / r_c, (lo_c - zc) / r_c)
-        inside = np.all(excess < 0, axis=1)
-        status[conv[ok & inside]] = ATTAINABLE
-        sat = ok & ~inside
-        if np.any(sat):
-            above = zc > lo_c + 0.5 * r_c
-            mark_limit(system, conv[sat], zc[sat], excess[sat], above[sat], status, limit, side, limit_value)
-    stopped = np.setdiff1d(np.arange(N), conv)
-    if stopped.size:
-        with np.errstate(all="ignore"):
-            F = problem.at(stopped, bounds=False).residual(z[stopped], y[stopped])
-        residual_norm[stopped] = np.max(np.abs(F), axis=1)
-    converged = np.zeros(N, dtype=bool)
-    converged[conv] = np.isfinite(residual_norm[conv]) & (residual_norm[conv] <= options.residual_tol)
-    return dict(status=status, limit=limit, limit_side=side, limit_value=limit_value, iterations=iterations,
-                residual_norm=residual_norm, converged=converged)
+        cycles = fresh & (np.max(np.abs(za - self.before[active]) / r, axis=1) <= options.step_tol)
+        self.before[active], self.last[active] = np.where(fresh[:, None], self.last[active], np.nan), za
+        self.converged_idx.append(active[done])
+        self.active = active[~(bad | out | done | cycles)]
+        self.count += 1
+
+    def finishing(self) -> np.ndarray:
+        """The points whose final residual ``finish`` takes: the converged, then the stopped."""
+        N = self.z.shape[0]
+        self.conv = np.concatenate(self.converged_idx) if self.converged_idx else np.zeros(0, dtype=int)
+        self.stopped = np.setdiff1d(np.arange(N), self.conv)
+        return np.concatenate([self.conv, self.stopped])
+
+    def finish(self, F: np.ndarray) -> dict:
+        """The result, given the residuals F at ``finishing()``'s points."""
+        conv, options, z = self.conv, self.options, self.z
+        N = z.shape[0]
+        status, residual_norm = self.status, self.residual_norm
+        lower, upper, rng = self.problem.lower, self.problem.upper, self.problem.range
+        rn_all = np.max(np.abs(F), axis=1) if F.shape[0] else np.zeros(0)
+        if conv.size:
+            rn = rn_all[:conv.size]
+            residual_norm[conv] = rn
+            ok = np.isfinite(rn) & (rn <= options.residual_tol)
+            zc = z[conv]
+            lo_c, hi_c, r_c = _rows(lower, conv), _rows(upper, conv), _rows(rng, conv)
+            excess = np.maximum((zc - hi_c) / r_c, (lo_c - zc) / r_c)
+            inside = np.all(excess < 0, axis=1)
+            status[conv[ok & inside]] = ATTAINABLE
+            sat = ok & ~inside
+            if np.any(sat):
+                above = zc > lo_c + 0.5 * r_c
+                mark_limit(self.problem.system, conv[sat], zc[sat], excess[sat], above[sat], status, self.limit,
+                           self.side, self.limit_value)
+        if self.stopped.size:
+            residual_norm[self.stopped] = rn_all[conv.size:]
+        converged = np.zeros(N, dtype=bool)
+        converged[conv] = np.isfinite(residual_norm[conv]) & (residual_norm[conv] <= options.residual_tol)
+        return dict(status=status, limit=self.limit, limit_side=self.side, limit_value=self.limit_value,
+                    iterations=self.iterations, residual_norm=residual_norm, converged=converged)
+
+
+def _rows(a, idx):
+    """A bound shared by all points (k,) or per point (N, k): the rows idx."""
+    return a if a.ndim == 1 else a[idx]
 
 
 def mark_limit(system, idx, z, excess, above, status, limit, side, limit_value):
