@@ -9,6 +9,7 @@ import math
 import numpy as np
 
 from .errors import AesetError
+from .lockstep import Lockstep
 from .status import ATTAINABLE, NOT_CONVERGED
 from .trim import TrimOptions
 
@@ -146,17 +147,16 @@ def coarse_points(shape, points_mask=None):
 def fill(grid, st: "State", points: np.ndarray, sub_shape_axes, options: TrimOptions, progress,
           done_before: int, alternates: list, seed_first: bool):
     """Start (unless seeded already), flood, multi-start islands, flood again."""
-    start_opts = options.for_start()
+    # multi-start on a coarse sub-grid of these points, solved with the start point (it does not
+    # depend on the flood): the two share model calls
+    sub = np.array(sorted(set(points[coarse_local(points, grid.shape, sub_shape_axes)])), dtype=int)
+    first = [] if seed_first else [points[points.size // 2]]   # the start point: nearest the centre of the points
+    starts = solve_together(grid, [(np.array(first, dtype=int), options.for_start()), (sub, options.for_multistart())])
     if not seed_first:
-        # the start point: nearest the centre of the points
-        centre = points[points.size // 2]
-        r = grid.solve(np.array([centre]), None, start_opts)
-        st.store(np.array([centre]), r)
+        st.store(np.array(first), starts[0])
     flood(grid, st, points, options, progress, done_before, sub_shape_axes)
-    # multi-start on a coarse sub-grid of these points
-    sub = np.array(sorted(set(points[coarse_local(points, grid.shape, sub_shape_axes)])))
     if sub.size:
-        r = grid.solve(sub, None, options.for_multistart())
+        r = starts[1]
         newly = r["converged"] & ~st.converged[sub]
         if np.any(newly):
             st.store(sub[newly], {k: v[newly] for k, v in r.items()})
@@ -176,6 +176,34 @@ def fill(grid, st: "State", points: np.ndarray, sub_shape_axes, options: TrimOpt
             for i, dz, zz in zip(sub[both], diff, r["z"][both]):
                 if dz > 1e-4:
                     alternates.append({"flat": int(i), "z": zz.tolist()})
+
+
+def solve_together(grid, jobs) -> list[dict]:
+    """``grid.solve(idx, None, options)`` of each (idx, options) of ``jobs`` (from default guesses),
+    the solves advanced together so that they share model calls (``engine/lockstep.py``: the same
+    results).  Grids solved with kept Jacobians or in one batch over their flight conditions (a
+    warm start's) solve one job after the other."""
+    if grid.record_jacobians or grid.batch_conditions:
+        return [grid.solve(idx, None, opts) if idx.size else {} for idx, opts in jobs]
+    ls = Lockstep()
+    out = []
+    for idx, opts in jobs:
+        res: dict = {}
+        out.append(res)
+        for g in np.unique(grid.group[idx]):
+            sel = np.flatnonzero(grid.group[idx] == g)
+            prob = grid.problems[g]
+            y = grid.y[idx[sel]]
+            z = prob.default_guess(y)
+
+            def part(rows, r, sel=sel, z=z, res=res, n=idx.size):
+                for k, v in {"z": z[rows], **r}.items():
+                    if k not in res:
+                        res[k] = np.empty((n,) + v.shape[1:], v.dtype)
+                    res[k][sel[rows]] = v
+            ls.add(prob, y, z, opts, part)
+    ls.run()
+    return out
 
 
 def coarse_local(points, shape, axes_sel):

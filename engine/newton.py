@@ -25,18 +25,19 @@ def newton(problem, y: np.ndarray, z: np.ndarray, options, jac=None) -> dict:
         with np.errstate(all="ignore"):  # a wild iterate is caught in step, not warned about
             F, J = it.jac.evaluate(problem.at(it.active), it.active, *it.request(), options.fd_step)
         it.step(F, J)
-    rows = it.finishing()
+    rows = it.due()
     with np.errstate(all="ignore"):
         F = problem.at(rows, bounds=False).residual(z[rows], y[rows]) if rows.size else np.zeros((0, z.shape[1]))
-    return it.finish(F)
+    it.settle(rows, F)
+    return it.result()
 
 
 class Newton:
     """One batched Newton solve taken a step at a time, so that a caller can evaluate the steps
     of several solves in one model call (``engine/lockstep.py``): while ``iterating``,
     ``request()`` gives the (z, y) of the points ``active`` whose residual and Jacobian ``step``
-    takes; then ``finishing()`` the points whose final residual ``finish`` takes (the converged
-    ones, then the stopped ones; one evaluation) and returns ``newton``'s dict."""
+    takes.  A point that stops (converged or not) is ``due()`` its final residual, which
+    ``settle`` takes (a point's result is complete then); ``result()`` is ``newton``'s dict."""
 
     def __init__(self, problem, y: np.ndarray, z: np.ndarray, options, jac=None):
         if jac is None:
@@ -57,7 +58,9 @@ class Newton:
         self.active = np.arange(N)
         self.before = np.full((N, k), np.nan)  # each point's iterate two steps back (the cycle check)
         self.last = np.full((N, k), np.nan)
-        self.converged_idx = []
+        self.left = []   # points stopped since the last ``due()``
+        self.is_conv = np.zeros(N, dtype=bool)
+        self.closed = False
         self.count = 0   # iterations taken
 
     @property
@@ -104,44 +107,53 @@ class Newton:
         fresh = ~(jac.kept[active] | retry | bad | out | done)
         cycles = fresh & (np.max(np.abs(za - self.before[active]) / r, axis=1) <= options.step_tol)
         self.before[active], self.last[active] = np.where(fresh[:, None], self.last[active], np.nan), za
-        self.converged_idx.append(active[done])
-        self.active = active[~(bad | out | done | cycles)]
+        self.is_conv[active[done]] = True
+        stops = bad | out | done | cycles
+        self.left.append(active[stops])
+        self.active = active[~stops]
         self.count += 1
 
-    def finishing(self) -> np.ndarray:
-        """The points whose final residual ``finish`` takes: the converged, then the stopped."""
-        N = self.z.shape[0]
-        self.conv = np.concatenate(self.converged_idx) if self.converged_idx else np.zeros(0, dtype=int)
-        self.stopped = np.setdiff1d(np.arange(N), self.conv)
-        return np.concatenate([self.conv, self.stopped])
+    def due(self) -> np.ndarray:
+        """The points whose final residual is due: stopped since the last call, and once the
+        iterations are over the points still active."""
+        out, self.left = self.left, []
+        if not self.iterating and not self.closed:
+            out.append(self.active)
+            self.closed = True
+        return np.concatenate(out) if out else np.zeros(0, dtype=int)
 
-    def finish(self, F: np.ndarray) -> dict:
-        """The result, given the residuals F at ``finishing()``'s points."""
-        conv, options, z = self.conv, self.options, self.z
-        N = z.shape[0]
-        status, residual_norm = self.status, self.residual_norm
+    @property
+    def finished(self) -> bool:
+        return self.closed and not self.left
+
+    def settle(self, rows: np.ndarray, F: np.ndarray) -> None:
+        """The final status of the points rows, given their residuals F (R, k)."""
+        options, z = self.options, self.z
+        residual_norm = self.residual_norm
         lower, upper, rng = self.problem.lower, self.problem.upper, self.problem.range
-        rn_all = np.max(np.abs(F), axis=1) if F.shape[0] else np.zeros(0)
+        residual_norm[rows] = np.max(np.abs(F), axis=1) if rows.size else 0.0
+        conv = rows[self.is_conv[rows]]
         if conv.size:
-            rn = rn_all[:conv.size]
-            residual_norm[conv] = rn
+            rn = residual_norm[conv]
             ok = np.isfinite(rn) & (rn <= options.residual_tol)
             zc = z[conv]
             lo_c, hi_c, r_c = _rows(lower, conv), _rows(upper, conv), _rows(rng, conv)
             excess = np.maximum((zc - hi_c) / r_c, (lo_c - zc) / r_c)
             inside = np.all(excess < 0, axis=1)
-            status[conv[ok & inside]] = ATTAINABLE
+            self.status[conv[ok & inside]] = ATTAINABLE
             sat = ok & ~inside
             if np.any(sat):
                 above = zc > lo_c + 0.5 * r_c
-                mark_limit(self.problem.system, conv[sat], zc[sat], excess[sat], above[sat], status, self.limit,
+                mark_limit(self.problem.system, conv[sat], zc[sat], excess[sat], above[sat], self.status, self.limit,
                            self.side, self.limit_value)
-        if self.stopped.size:
-            residual_norm[self.stopped] = rn_all[conv.size:]
-        converged = np.zeros(N, dtype=bool)
-        converged[conv] = np.isfinite(residual_norm[conv]) & (residual_norm[conv] <= options.residual_tol)
-        return dict(status=status, limit=self.limit, limit_side=self.side, limit_value=self.limit_value,
-                    iterations=self.iterations, residual_norm=residual_norm, converged=converged)
+
+    def result(self, rows=None) -> dict:
+        """``newton``'s dict, of the points rows (None: all)."""
+        rn = self.residual_norm
+        converged = self.is_conv & np.isfinite(rn) & (rn <= self.options.residual_tol)
+        out = dict(status=self.status, limit=self.limit, limit_side=self.side, limit_value=self.limit_value,
+                   iterations=self.iterations, residual_norm=rn, converged=converged)
+        return out if rows is None else {k: v[rows] for k, v in out.items()}
 
 
 def _rows(a, idx):

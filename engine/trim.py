@@ -281,8 +281,10 @@ class TrimProblem:
             g.append(u[:, 3:4])   # throttle = 0
         return np.concatenate([xdot] + g, axis=1)
 
-    def residual_jacobian(self, z: np.ndarray, y: np.ndarray, fd_step: float):
-        """Residual (N, k) and forward-difference Jacobian (N, k, k), one batched evaluation."""
+    def residual_jacobian(self, z: np.ndarray, y: np.ndarray, fd_step: float, extra=None):
+        """Residual (N, k) and forward-difference Jacobian (N, k, k), one batched evaluation.
+        ``extra`` (z_e, y_e) (one flight condition only): rows whose residual (E, k) the same
+        evaluation gives as well, returned third (``engine/lockstep.py``)."""
         N, k = z.shape
         h = fd_step * np.maximum(np.abs(z), self.range)  # (N, k)
         zz = np.repeat(z[:, None, :], k + 1, axis=1)
@@ -290,14 +292,20 @@ class TrimProblem:
         zz[:, idx + 1, idx] += h
         rows = self.at(np.repeat(np.arange(N), k + 1), bounds=False)
         args = (zz.reshape(N * (k + 1), k), np.repeat(y, k + 1, axis=0))
-        if isinstance(rows.dyn, Dynamics) and type(self).residual is TrimProblem.residual:
+        if extra is not None:
+            if self.points is not None:
+                raise ValueError("extra rows need a problem of one flight condition")
+            args = (np.concatenate([args[0], extra[0]]), np.concatenate([args[1], extra[1]]))
+        elif isinstance(rows.dyn, Dynamics) and type(self).residual is TrimProblem.residual:
             # theta's and phi's rows have the point's build-up inputs: their loads are copied (engine/blocks.py)
             free = [0] + [j + 1 for j, s in enumerate(self.system.states) if s not in LOADS_STATES]
-            args += ((k + 1, [free]),)
-        R = rows.residual(*args).reshape(N, k + 1, k)
+            if len(free) > 1:
+                args += ((k + 1, [free]),)
+        R_all = rows.residual(*args)
+        R = R_all[:N * (k + 1)].reshape(N, k + 1, k)
         F = R[:, 0, :]
         J = ((R[:, 1:, :] - F[:, None, :]) / h[:, :, None]).transpose(0, 2, 1)
-        return F, J
+        return (F, J) if extra is None else (F, J, R_all[N * (k + 1):])
 
     def default_guess(self, y: np.ndarray) -> np.ndarray:
         """A start guess for each row of y (N, k): level-ish flight at the given parameters."""
