@@ -10,7 +10,8 @@ import numpy as np
 
 from .errors import AesetError
 from .lockstep import Lockstep
-from .status import ATTAINABLE, NOT_CONVERGED
+from .newton import point_results
+from .status import ATTAINABLE
 from .trim import TrimOptions
 
 
@@ -31,12 +32,8 @@ class State:
 
     def __init__(self, P, k):
         self.z = np.full((P, k), np.nan)
-        self.status = np.full(P, NOT_CONVERGED, dtype=np.int8)
-        self.limit = np.full(P, -1, dtype=np.int8)
-        self.limit_side = np.zeros(P, dtype=np.int8)
-        self.limit_value = np.full(P, np.nan)
-        self.iterations = np.zeros(P, dtype=np.int16)
-        self.residual_norm = np.full(P, np.nan)
+        for name, v in point_results(P).items():   # status, limit, limit_side, limit_value, ...
+            setattr(self, name, v)
         self.converged = np.zeros(P, dtype=bool)
         self.attempted = np.zeros(P, dtype=bool)
         self.jacobian_inverse = None  # (P, k, k) Newton's last inverse Jacobians, when kept (a warm start's)

@@ -44,12 +44,8 @@ class Newton:
             jac = Jacobians(z.shape[0], z.shape[1], None)
         N, k = z.shape
         self.problem, self.y, self.z, self.options, self.jac = problem, y, z, options, jac
-        self.status = np.full(N, NOT_CONVERGED, dtype=np.int8)
-        self.limit = np.full(N, -1, dtype=np.int8)
-        self.side = np.zeros(N, dtype=np.int8)
-        self.limit_value = np.full(N, np.nan)
-        self.iterations = np.zeros(N, dtype=np.int16)
-        self.residual_norm = np.full(N, np.nan)
+        for name, v in point_results(N).items():   # status, limit, limit_side, limit_value, ...
+            setattr(self, name, v)
         lower, upper, rng = problem.lower, problem.upper, problem.range
         soft_lo = lower - options.excursion * rng
         soft_hi = upper + options.excursion * rng
@@ -99,7 +95,7 @@ class Newton:
         if np.any(out):
             o = active[out]
             mark_limit(system, o, za[out], over[out], za[out] > _rows(self.problem.lower, o) + 0.5 * _rows(self.problem.range, o),
-                       self.status, self.limit, self.side, self.limit_value)
+                       self.status, self.limit, self.limit_side, self.limit_value)
         done = (factor >= 1.0) & (rel < options.step_tol) & ~bad & ~out & ~retry
         # a Newton step (a fresh Jacobian) that lands where the point was two steps before, to the
         # convergence tolerance, repeats for ever: Newton's map is deterministic.  Stopped, not
@@ -145,15 +141,22 @@ class Newton:
             if np.any(sat):
                 above = zc > lo_c + 0.5 * r_c
                 mark_limit(self.problem.system, conv[sat], zc[sat], excess[sat], above[sat], self.status, self.limit,
-                           self.side, self.limit_value)
+                           self.limit_side, self.limit_value)
 
     def result(self, rows=None) -> dict:
         """``newton``'s dict, of the points rows (None: all)."""
         rn = self.residual_norm
         converged = self.is_conv & np.isfinite(rn) & (rn <= self.options.residual_tol)
-        out = dict(status=self.status, limit=self.limit, limit_side=self.side, limit_value=self.limit_value,
+        out = dict(status=self.status, limit=self.limit, limit_side=self.limit_side, limit_value=self.limit_value,
                    iterations=self.iterations, residual_norm=rn, converged=converged)
         return out if rows is None else {k: v[rows] for k, v in out.items()}
+
+
+def point_results(N: int) -> dict:
+    """Per-point result arrays before any iteration: not converged, no limit, no iterations."""
+    return {"status": np.full(N, NOT_CONVERGED, dtype=np.int8), "limit": np.full(N, -1, dtype=np.int8),
+            "limit_side": np.zeros(N, dtype=np.int8), "limit_value": np.full(N, np.nan),
+            "iterations": np.zeros(N, dtype=np.int16), "residual_norm": np.full(N, np.nan)}
 
 
 def _rows(a, idx):

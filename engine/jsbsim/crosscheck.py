@@ -23,7 +23,7 @@ import dataclasses
 
 import numpy as np
 
-from .oracle import EARTH_A_FT, FT, OMEGA_EARTH, new_fdm
+from .oracle import EARTH_A_FT, FT, OMEGA_EARTH, new_fdm, run_trim, trim_fdm
 
 ACCELERATIONS = ("accelerations/udot-ft_sec2", "accelerations/vdot-ft_sec2", "accelerations/wdot-ft_sec2",
                  "accelerations/pdot-rad_sec2", "accelerations/qdot-rad_sec2", "accelerations/rdot-rad_sec2")
@@ -133,29 +133,13 @@ def turn_trim(path, h_ft: float, vt_fps: float, phi: float):
     """JSBSim's own turn trim (do_trim(5), FGTrim tTurn: bank phi held, psidot = g tan(phi) / u,
     beta trimmed by vdot, throttle by udot) at the equator heading north, level, gear up.
     Returns the trimmed values, or None when JSBSim's trim fails."""
-    import time
-
-    from .oracle import _TRIM_FDMS
-
-    if str(path) not in _TRIM_FDMS:   # the FCS-on JSBSim of oracle.level_trim, one per model
-        _TRIM_FDMS[str(path)] = new_fdm(path)
-    fdm = _TRIM_FDMS[str(path)]
-    fdm["ic/h-sl-ft"] = h_ft
-    fdm["ic/vt-fps"] = vt_fps
-    fdm["ic/gamma-deg"] = 0.0
-    fdm["ic/psi-true-deg"] = 0.0
-    fdm["ic/lat-geod-deg"] = 0.0
+    fdm = trim_fdm(path, h_ft, vt_fps)   # the FCS-on JSBSim of oracle.level_trim
     fdm["ic/phi-rad"] = phi
     fdm["ic/beta-rad"] = 0.0
-    fdm["gear/gear-cmd-norm"] = fdm["gear/gear-pos-norm"] = 0.0
     fdm["propulsion/set-running"] = -1
-    try:
-        fdm.run_ic()
-        t0 = time.perf_counter()
-        fdm.do_trim(5)
-    except Exception:   # noqa: BLE001 - JSBSim raises TrimFailureException (a RuntimeError)
+    seconds = run_trim(fdm, 5)
+    if seconds is None:
         return None
-    seconds = time.perf_counter() - t0
     th, ph = fdm["attitude/theta-rad"], fdm["attitude/phi-rad"]
     out = {k: fdm[p] for k, p in (("alpha", "aero/alpha-rad"), ("beta", "aero/beta-rad"), ("theta", "attitude/theta-rad"),
                                    ("phi", "attitude/phi-rad"), ("vt_fps", "velocities/vt-fps"),

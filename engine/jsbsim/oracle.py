@@ -126,16 +126,12 @@ EARTH_A_FT = 20925646.3255           # WGS84 semi-major axis, ft
 _TRIM_FDMS: dict = {}
 
 
-def level_trim(path, h_ft: float, vt_fps: float, gear: float = 0.0, mixture: float | None = None, blades=None):
-    """JSBSim's own longitudinal trim (do_trim(0)) at the equator heading north, gear up,
-    engines running.  Returns a dict of the trimmed values, or None when JSBSim's trim fails.
-
-    ``g_eff`` is the gravity JSBSim's trim balanced: its gravity less the centripetal term of the
-    Earth's rotation (vertical at the equator; heading north the Coriolis term vanishes)."""
-    import time
-
+def trim_fdm(path, h_ft: float, vt_fps: float, gear: float = 0.0):
+    """The JSBSim (FCS on) that trims this model, one per model (loading costs more than a trim),
+    with the initial conditions of a trim at the equator heading north, level: altitude, true
+    airspeed and gear position set."""
     key = str(path)
-    if key not in _TRIM_FDMS:   # one JSBSim per model: loading costs more than a trim
+    if key not in _TRIM_FDMS:
         _TRIM_FDMS[key] = new_fdm(path)
     fdm = _TRIM_FDMS[key]
     fdm["ic/h-sl-ft"] = h_ft
@@ -144,6 +140,29 @@ def level_trim(path, h_ft: float, vt_fps: float, gear: float = 0.0, mixture: flo
     fdm["ic/psi-true-deg"] = 0.0
     fdm["ic/lat-geod-deg"] = 0.0
     fdm["gear/gear-cmd-norm"] = fdm["gear/gear-pos-norm"] = gear
+    return fdm
+
+
+def run_trim(fdm, mode: int) -> float | None:
+    """``run_ic()`` then JSBSim's ``do_trim(mode)``: the trim's own time (s), None if it failed."""
+    import time
+
+    try:
+        fdm.run_ic()
+        t0 = time.perf_counter()
+        fdm.do_trim(mode)
+    except Exception:   # noqa: BLE001 - JSBSim raises TrimFailureException (a RuntimeError)
+        return None
+    return time.perf_counter() - t0
+
+
+def level_trim(path, h_ft: float, vt_fps: float, gear: float = 0.0, mixture: float | None = None, blades=None):
+    """JSBSim's own longitudinal trim (do_trim(0)) at the equator heading north, gear up,
+    engines running.  Returns a dict of the trimmed values, or None when JSBSim's trim fails.
+
+    ``g_eff`` is the gravity JSBSim's trim balanced: its gravity less the centripetal term of the
+    Earth's rotation (vertical at the equator; heading north the Coriolis term vanishes)."""
+    fdm = trim_fdm(path, h_ft, vt_fps, gear)
     for i in range(fdm.get_propulsion().get_num_engines()):
         fdm[f"fcs/advance-cmd-norm[{i}]"] = 1.0   # propeller lever forward (aeset's default)
     fdm["propulsion/set-running"] = -1
@@ -152,14 +171,9 @@ def level_trim(path, h_ft: float, vt_fps: float, gear: float = 0.0, mixture: flo
     for i, angle in enumerate(blades or ()):   # a governed propeller held at the given blade angle
         fdm[f"propulsion/engine[{i}]/constant-speed-mode"] = 0
         fdm[f"propulsion/engine[{i}]/blade-angle"] = angle
-    t0 = time.perf_counter()
-    try:
-        fdm.run_ic()
-        t0 = time.perf_counter()
-        fdm.do_trim(0)
-    except Exception:   # noqa: BLE001 - JSBSim raises TrimFailureException (a RuntimeError)
+    seconds = run_trim(fdm, 0)
+    if seconds is None:
         return None
-    seconds = time.perf_counter() - t0
     n = fdm.get_propulsion().get_num_engines()
     out = {"alpha": fdm["aero/alpha-rad"], "elevator_pos": fdm["fcs/elevator-pos-rad"],
            "theta": fdm["attitude/theta-rad"], "vt_fps": fdm["velocities/vt-fps"], "h_ft": fdm["position/h-sl-ft"],
