@@ -21,7 +21,7 @@ average at the start and the end.  A median over the drags leaves out those with
 (a drag whose exact section never came) and says how many.  Aims (issue 18): >= 10
 updates/s, <= 150 ms release -> final frame.  The last line is JSON.
 
-    .venv/bin/python bench/app_live.py [--drags 4] [--steps 40]
+    .venv/bin/python bench/app_live.py [--drags 4] [--steps 40] [--trace] [--idle]
 """
 from __future__ import annotations
 
@@ -50,11 +50,6 @@ RECORDER = r"""() => {
     new PerformanceObserver(l => { for (const e of l.getEntries()) rec.long.push([e.startTime, e.duration]); })
       .observe({type: 'longtask', buffered: true});
   } catch (e) {}
-  // animation-frame callbacks (three.js renders the scene in one): their time, apart from the rest
-  rec.raf = [];
-  const raf = window.requestAnimationFrame.bind(window);
-  window.requestAnimationFrame = cb => raf(t => { const t0 = performance.now(); try { cb(t); } finally {
-    rec.raf.push([t0, performance.now() - t0]); } });
   const post = Worker.prototype.postMessage;
   Worker.prototype.postMessage = function (...a) { rec.posts.push(performance.now()); return post.apply(this, a); };
   const seen = new Set();
@@ -161,12 +156,9 @@ def page_time(rec, n_before, move_took) -> dict:
     """Over the drags: the gaps between mouse moves and between messages to the websocket worker
     as the page made them, the time Playwright's moves took, and the page's long tasks (ms)."""
     gaps = {"moves": [], "posts": []}
-    long_ms = busy = span = frames = 0.0
-    n_long = n_frames = 0
+    long_ms = busy = span = 0.0
+    n_long = 0
     for t_down, t_up in zip(rec["down"][n_before:], rec["up"][n_before:]):
-        inside = [d for start, d in rec["raf"] if t_down <= start <= t_up]
-        frames += sum(inside)
-        n_frames += len(inside)
         for k in gaps:
             ts = [t for t in rec[k] if t_down <= t <= t_up]
             gaps[k] += [b - a for a, b in zip(ts, ts[1:])]
@@ -179,8 +171,26 @@ def page_time(rec, n_before, move_took) -> dict:
     med = lambda xs: statistics.median(xs) if xs else float("nan")  # noqa: E731
     return {"move_gap_ms_median": med(gaps["moves"]), "post_gap_ms_median": med(gaps["posts"]),
             "move_call_ms_median": 1e3 * med(move_took), "long_tasks": n_long, "long_task_ms_max": long_ms,
-            "long_task_share": busy / span if span else float("nan"),
-            "animation_frames": n_frames, "animation_frame_share": frames / span if span else float("nan")}
+            "long_task_share": busy / span if span else float("nan")}
+
+
+TRACE_CATEGORIES = ["devtools.timeline", "disabled-by-default-devtools.timeline", "v8.execute", "toplevel", "blink"]
+
+
+def main_thread_time(raw: bytes, top: int = 12) -> list[tuple[str, float, int]]:
+    """(event name, total ms, count) of the page's main thread (CrRendererMain) in a DevTools
+    trace, the longest first: 'Commit' is the main thread waiting for the compositor to take a
+    frame, 'FireAnimationFrame' the animation-frame callbacks (three.js issues its draw there)."""
+    ev = json.loads(raw)
+    ev = ev["traceEvents"] if isinstance(ev, dict) else ev
+    main = {(e["pid"], e["tid"]) for e in ev if e.get("ph") == "M" and e.get("name") == "thread_name"
+            and e.get("args", {}).get("name") == "CrRendererMain"}
+    total, count = {}, {}
+    for e in ev:
+        if e.get("ph") == "X" and (e.get("pid"), e.get("tid")) in main and not e["name"].startswith("ThreadController"):
+            total[e["name"]] = total.get(e["name"], 0.0) + e.get("dur", 0) / 1e3
+            count[e["name"]] = count.get(e["name"], 0) + 1
+    return sorted(((k, v, count[k]) for k, v in total.items()), key=lambda t: -t[1])[:top]
 
 
 def _median(xs):
@@ -195,6 +205,7 @@ def main(argv=None) -> int:
     ap.add_argument("--slider", default="x_cg", help="the Live slider dragged (x_cg, mach, altitude, fixed:omega_v)")
     ap.add_argument("--steps", type=int, default=40, help="mouse moves per drag")
     ap.add_argument("--pause", type=float, default=0.025, help="seconds between moves")
+    ap.add_argument("--trace", action="store_true", help="a DevTools trace of the drags: the page's main thread's time")
     ap.add_argument("--idle", action="store_true", help="the server computes nothing for the slider (the page's own pace)")
     args = ap.parse_args(argv)
     errors = Errors()
@@ -221,11 +232,14 @@ def main(argv=None) -> int:
         if args.idle:  # the page's own pace: slider messages reach the worker, which computes nothing
             s.live_worker._step = lambda target, final: None
         took = []
+        if args.trace:
+            st.browser.start_tracing(page=page, categories=TRACE_CATEGORIES)
         for d in range(args.drags):
             v0, v1 = ends[d % len(ends)], ends[(d + 1) % len(ends)]
             took += drag(page, uuid, lo, hi, v0, v1, args.steps, args.pause)
             s.live_wait(60)
             time.sleep(0.5)  # the last frames reach the page
+        trace = main_thread_time(st.browser.stop_tracing()) if args.trace else []
         rec = page.evaluate("() => window.__live")
         if not rec["slider"]:
             print("no slider values recorded:", {k: len(v) for k, v in rec.items()}, "server steps", s.live_worker.steps,
@@ -259,9 +273,11 @@ def main(argv=None) -> int:
     print(f"the page: mouse moves {pace['move_gap_ms_median']:.0f} ms apart (median), each of Playwright's moves "
           f"returned after {pace['move_call_ms_median']:.0f} ms; messages to the websocket worker "
           f"{pace['post_gap_ms_median']:.0f} ms apart; {pace['long_tasks']} long tasks (longest "
-          f"{pace['long_task_ms_max']:.0f} ms), {100 * pace['long_task_share']:.0f} % of the drags' time; "
-          f"{pace['animation_frames']} animation-frame callbacks (the scene's render among them), "
-          f"{100 * pace['animation_frame_share']:.0f} %")
+          f"{pace['long_task_ms_max']:.0f} ms), {100 * pace['long_task_share']:.0f} % of the drags' time")
+    if trace:
+        print("the page's main thread (DevTools trace over the drags and their ends; ms, count):")
+        for name, ms, n in trace:
+            print(f"  {ms:8.0f} {n:6d}  {name}")
     for e in errors.records[:5]:
         print("server error:", e.splitlines()[0])
     if session_error:
@@ -270,7 +286,8 @@ def main(argv=None) -> int:
                       "drags_without_final": rel[2], "release_to_curves_ms_median": round(rel_curves[0], 1),
                       "message_gap_ms_median": round(gaps[0], 1), "message_gap_ms_p90": round(gaps[1], 1),
                       "server_errors": len(errors.records) + bool(session_error), "live_steps": steps, "exact_steps": finals,
-                      "page": {k: round(v, 3) for k, v in pace.items()}, "idle": args.idle}))
+                      "page": {k: round(v, 3) for k, v in pace.items()}, "idle": args.idle,
+                      "main_thread_ms": {k: round(v, 1) for k, v, _ in trace}}))
     return 0
 
 
