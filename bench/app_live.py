@@ -50,6 +50,11 @@ RECORDER = r"""() => {
     new PerformanceObserver(l => { for (const e of l.getEntries()) rec.long.push([e.startTime, e.duration]); })
       .observe({type: 'longtask', buffered: true});
   } catch (e) {}
+  // each render of the scene (three.js calls the scene's onBeforeRender in every render)
+  rec.renders = [];
+  const hookScene = () => { const sc = window.__viserMutable && window.__viserMutable.scene;
+    if (sc) sc.onBeforeRender = () => rec.renders.push(performance.now()); else setTimeout(hookScene, 100); };
+  hookScene();
   const post = Worker.prototype.postMessage;
   Worker.prototype.postMessage = function (...a) { rec.posts.push(performance.now()); return post.apply(this, a); };
   const seen = new Set();
@@ -157,8 +162,9 @@ def page_time(rec, n_before, move_took) -> dict:
     as the page made them, the time Playwright's moves took, and the page's long tasks (ms)."""
     gaps = {"moves": [], "posts": []}
     long_ms = busy = span = 0.0
-    n_long = 0
+    n_long = renders = 0
     for t_down, t_up in zip(rec["down"][n_before:], rec["up"][n_before:]):
+        renders += sum(t_down <= t <= t_up for t in rec["renders"])
         for k in gaps:
             ts = [t for t in rec[k] if t_down <= t <= t_up]
             gaps[k] += [b - a for a, b in zip(ts, ts[1:])]
@@ -171,9 +177,16 @@ def page_time(rec, n_before, move_took) -> dict:
     med = lambda xs: statistics.median(xs) if xs else float("nan")  # noqa: E731
     return {"move_gap_ms_median": med(gaps["moves"]), "post_gap_ms_median": med(gaps["posts"]),
             "move_call_ms_median": 1e3 * med(move_took), "long_tasks": n_long, "long_task_ms_max": long_ms,
-            "long_task_share": busy / span if span else float("nan")}
+            "long_task_share": busy / span if span else float("nan"), "scene_renders": renders}
 
 
+# an experiment (--settle MS): viser renders frames for 250 ms after each scene update (its
+# RENDER_SETTLE_MS, client/src/App.tsx), about six software-GL frames a live step; this makes that
+# window MS long by shifting the clock its requestRender reads while it sets the window's end
+SETTLE_JS = """ms => {
+  const m = window.__viserMutable, orig = m.requestRender, now = performance.now.bind(performance);
+  m.requestRender = () => { performance.now = () => now() - (250 - ms); try { orig(); } finally { performance.now = now; } };
+}"""
 TRACE_CATEGORIES = ["devtools.timeline", "disabled-by-default-devtools.timeline", "v8.execute", "toplevel", "blink"]
 
 
@@ -205,6 +218,8 @@ def main(argv=None) -> int:
     ap.add_argument("--slider", default="x_cg", help="the Live slider dragged (x_cg, mach, altitude, fixed:omega_v)")
     ap.add_argument("--steps", type=int, default=40, help="mouse moves per drag")
     ap.add_argument("--pause", type=float, default=0.025, help="seconds between moves")
+    ap.add_argument("--settle", type=float, default=None,
+                    help="an experiment: viser's 250 ms of frames after each scene update made this many ms")
     ap.add_argument("--trace", action="store_true", help="a DevTools trace of the drags: the page's main thread's time")
     ap.add_argument("--idle", action="store_true", help="the server computes nothing for the slider (the page's own pace)")
     args = ap.parse_args(argv)
@@ -232,6 +247,8 @@ def main(argv=None) -> int:
         if args.idle:  # the page's own pace: slider messages reach the worker, which computes nothing
             s.live_worker._step = lambda target, final: None
         took = []
+        if args.settle is not None:
+            page.evaluate(SETTLE_JS, args.settle)
         if args.trace:
             st.browser.start_tracing(page=page, categories=TRACE_CATEGORIES)
         for d in range(args.drags):
@@ -273,7 +290,8 @@ def main(argv=None) -> int:
     print(f"the page: mouse moves {pace['move_gap_ms_median']:.0f} ms apart (median), each of Playwright's moves "
           f"returned after {pace['move_call_ms_median']:.0f} ms; messages to the websocket worker "
           f"{pace['post_gap_ms_median']:.0f} ms apart; {pace['long_tasks']} long tasks (longest "
-          f"{pace['long_task_ms_max']:.0f} ms), {100 * pace['long_task_share']:.0f} % of the drags' time")
+          f"{pace['long_task_ms_max']:.0f} ms), {100 * pace['long_task_share']:.0f} % of the drags' time; "
+          f"{pace['scene_renders']} renders of the scene during the drags")
     if trace:
         print("the page's main thread (DevTools trace over the drags and their ends; ms, count):")
         for name, ms, n in trace:
@@ -286,7 +304,7 @@ def main(argv=None) -> int:
                       "drags_without_final": rel[2], "release_to_curves_ms_median": round(rel_curves[0], 1),
                       "message_gap_ms_median": round(gaps[0], 1), "message_gap_ms_p90": round(gaps[1], 1),
                       "server_errors": len(errors.records) + bool(session_error), "live_steps": steps, "exact_steps": finals,
-                      "page": {k: round(v, 3) for k, v in pace.items()}, "idle": args.idle,
+                      "page": {k: round(v, 3) for k, v in pace.items()}, "idle": args.idle, "settle_ms": args.settle,
                       "main_thread_ms": {k: round(v, 1) for k, v, _ in trace}}))
     return 0
 
