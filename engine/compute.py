@@ -240,12 +240,14 @@ class Grid:
         # a trim problem per flight condition; for the full system Mach only sets V
         cond_mach = mach if self.system.name == "reduced" else np.zeros(self.P)
         keys = np.stack([alt, cond_mach], axis=1)
-        uniq, self.group = np.unique(keys, axis=0, return_inverse=True)
-        self.group = self.group.ravel()
-        self.problems = []
-        for a_, m_ in uniq:
-            fc = FlightCondition.from_mach(float(a_), float(m_) if m_ > 0 else spec.mach, spec.atmosphere)
-            self.problems.append(TrimProblem(aircraft, fc, self.system, self.names))
+        if "altitude" in coords or "mach" in coords:
+            uniq, group = np.unique(keys, axis=0, return_inverse=True)
+        else:  # one condition (np.unique's sort over the rows: 2 ms of a 40 x 40 live drag step)
+            uniq, group = keys[:1], np.zeros(self.P, dtype=np.intp)
+        self.group = group.ravel()
+        self.problems = [TrimProblem(aircraft, FlightCondition.from_mach(float(a_), float(m_) if m_ > 0 else spec.mach,
+                                                                         spec.atmosphere), self.system, self.names)
+                         for a_, m_ in uniq]
         y = np.empty((self.P, len(self.names)))
         for j, name in enumerate(self.names):
             if name in coords:
@@ -256,8 +258,7 @@ class Grid:
                 a_sound = np.array([p.condition.air.a for p in self.problems])[self.group]
                 y[:, j] = mach * a_sound
         self.y = y
-        k = self.system.n + self.system.m
-        self.k = k
+        self.k = k = self.system.n + self.system.m
         # the region X x U: V's interval depends on the speed of sound, so over several flight
         # conditions this is the union (each point is judged against its own condition's region)
         self.lower = np.min([p.lower for p in self.problems], axis=0)
