@@ -89,9 +89,9 @@ def test_c172p_balance_every_point_at_brentqs_root_in_seven_calls():
     seen = []
     solve = steady.solve_bracketed
 
-    def spy(f, lo, hi, rtol=1e-13):
+    def spy(f, lo, hi, rtol=1e-13, seed=None):
         c = Counted(lambda x, rows: f(x, rows), np.size(lo))
-        out = solve(c, lo, hi, rtol)
+        out = solve(c, lo, hi, rtol, seed)
         seen.append((f, lo, hi, out, c))
         return out
 
@@ -131,9 +131,9 @@ def test_points_with_equal_inputs_are_solved_once_and_get_the_same_state():
     sizes = []
     solve = steady.solve_bracketed
 
-    def spy(f, lo, hi, rtol=1e-13):
+    def spy(f, lo, hi, rtol=1e-13, seed=None):
         sizes.append(np.size(lo))
-        return solve(f, lo, hi, rtol)
+        return solve(f, lo, hi, rtol, seed)
 
     steady.solve_bracketed = spy
     try:
@@ -166,3 +166,53 @@ def test_engine_power_beyond_the_lever_stops_continues_with_the_end_slopes():
     np.testing.assert_allclose(power(rpm), want, rtol=1e-14)
     rows = np.array([3, 0, 0, 1])
     np.testing.assert_allclose(power(rpm[rows], rows), want[rows], rtol=1e-14)
+
+
+def test_seeds_from_the_last_solves_give_the_same_root_in_fewer_calls():
+    """The c172p at 200 random states solved cold, then again a Jacobian's step away (seeded by
+    the memo of the first solve): the same roots as a cold solve to 1e-13, in at most 3 calls;
+    a seed in another grid cell than the root's changes nothing (the grid's cell decides)."""
+    from aeset.engine import FlightCondition, load_aircraft
+    from aeset.engine.jsbsim.steady import PropUnit
+
+    ac = load_aircraft("jsbsim:c172p")
+    unit = ac.model.m.engines[0].engine
+    rng = np.random.default_rng(5)
+    n = 200
+    fc = FlightCondition.from_speed(1500.0, 50.0, "jsbsim")
+    z = np.zeros(n)
+    thr, alpha, V = rng.uniform(0.0, 1.0, n), rng.uniform(-0.05, 0.25, n), rng.uniform(20.0, 75.0, n)
+
+    def rpm(dV=0.0):
+        u = {"elevator": z, "aileron": z, "rudder": z, "throttle": thr}
+        env, _ = ac.model.env_for(alpha, z, z, z, z, V + dV, u, fc, 0.0)
+        return env.get("propulsion/engine/propeller-rpm")
+
+    calls = []
+    solve = steady.solve_bracketed
+
+    def spy(f, lo, hi, rtol=1e-13, seed=None):
+        c = Counted(f, np.size(lo))
+        out = solve(c, lo, hi, rtol, seed)
+        calls.append(c.calls)
+        return out
+
+    steady.solve_bracketed = spy
+    try:
+        unit._recent, unit._memo = (), None
+        rpm()
+        seeded = rpm(1e-6 * 50.0)
+        unit._recent, unit._memo = (), None
+        cold = rpm(1e-6 * 50.0)
+        # seeds from far-away states only (a 20 ft/s faster batch): still the grid's roots
+        unit._recent, unit._memo = (), None
+        rpm(20.0)
+        far = rpm(1e-6 * 50.0)
+    finally:
+        steady.solve_bracketed = solve
+    np.testing.assert_allclose(seeded, cold, rtol=1e-13)
+    np.testing.assert_allclose(far, cold, rtol=1e-13)
+    assert calls[1] <= 3 < calls[0], calls
+    assert isinstance(unit, PropUnit) and "_memo" in unit.__dict__
+    import pickle
+    assert pickle.loads(pickle.dumps(unit))._memo is None   # seeds stay in their process

@@ -19,10 +19,12 @@ import numpy as np
 HP = 550.0   # ft lbf/s per hp
 GRID = 28
 ITERATIONS = 60
+MEMO = 3           # solves whose steady states seed the next (a Newton step's batch and those between)
+SEED_PAIR = 1e-7   # the seed's pair: seed (1 -+ SEED_PAIR)
 PAIR = 0.2   # tau's factor (the error a secant step leaves, relative to its change squared)
 
 
-def solve_bracketed(f, lo, hi, rtol=1e-13):
+def solve_bracketed(f, lo, hi, rtol=1e-13, seed=None):
     """Roots of f in [lo, hi], lo, hi arrays (N,): the highest sign change from f > 0 to f <= 0
     on a geometric grid, then paired secant steps inside that bracket to a width of ``rtol``.
 
@@ -36,14 +38,23 @@ def solve_bracketed(f, lo, hi, rtol=1e-13):
     From the grid's 13 % cells that is 3-4 calls to 1e-13 where Illinois' regula falsi took
     7-35 (it stalled when one end's value was already ~0: the secant then fell on that end and
     the bracket was halved from the other, ~20 halvings).  Where f does not change sign on the
-    grid the end with the smaller |f| is returned."""
+    grid the end with the smaller |f| is returned.
+
+    ``seed`` (N,) (NaN: none): a guess at each root, e.g. the root of a point with nearly the
+    same inputs.  The grid call also evaluates x = seed (1 -+ SEED_PAIR); where that pair lies in
+    the grid's cell it narrows the bracket and its secant is the first estimate (the root is
+    still the one in the grid's cell: the seed only shortens the way to it)."""
     n = np.size(lo)
     t = np.linspace(0.0, 1.0, GRID)[:, None]
     if n and np.all(lo == lo[0]) and np.all(hi == hi[0]):   # one grid for all (the same values)
         xs = np.broadcast_to(lo[0] * (hi[0] / lo[0]) ** t, (GRID, n))
     else:
         xs = lo[None, :] * (hi / lo)[None, :] ** t
-    fs = f(xs.ravel(), np.tile(np.arange(n), GRID)).reshape(GRID, n)
+    seed = np.full(n, np.nan) if seed is None else np.asarray(seed, dtype=float)
+    sp = np.flatnonzero(np.isfinite(seed) & (seed > lo) & (seed < hi))
+    sx = np.concatenate([seed[sp] * (1.0 - SEED_PAIR), seed[sp] * (1.0 + SEED_PAIR)])
+    v = f(np.concatenate([xs.ravel(), sx]), np.concatenate([np.tile(np.arange(n), GRID), sp, sp]))
+    fs = v[:GRID * n].reshape(GRID, n)
     change = (fs[:-1] > 0) & (fs[1:] <= 0)
     idx = np.where(change.any(axis=0), GRID - 2 - np.argmax(change[::-1], axis=0), -1)
     cols = np.arange(n)
@@ -52,8 +63,15 @@ def solve_bracketed(f, lo, hi, rtol=1e-13):
     a, b = xs[i, cols], xs[i + 1, cols]      # a < b, f(a) > 0 >= f(b)
     fa, fb = fs[i, cols], fs[i + 1, cols]
     end = np.where(np.abs(fs[0]) < np.abs(fs[-1]), xs[0], xs[-1])
-    x = _inside(_secant(a, fa, b, fb), a, b)
+    x = _inside(_secant(a, fa, b, fb), a, b, rtol)
     dx = 0.5 * (b - a)
+    if sp.size:
+        k = sp.size
+        x1, x2, f1, f2 = sx[:k], sx[k:], v[GRID * n:GRID * n + k], v[GRID * n + k:]
+        use = ok[sp] & (x1 > a[sp]) & (x2 < b[sp])
+        sp, x1, x2, f1, f2 = sp[use], x1[use], x2[use], f1[use], f2[use]
+        a[sp], fa[sp], b[sp], fb[sp], xn = _narrowed(a[sp], fa[sp], b[sp], fb[sp], x1, f1, x2, f2, rtol)
+        dx[sp], x[sp] = np.abs(xn - 0.5 * (x1 + x2)), xn
     live = np.flatnonzero(ok)
     for _ in range(ITERATIONS):
         if live.size == 0:
@@ -64,12 +82,7 @@ def solve_bracketed(f, lo, hi, rtol=1e-13):
         x1, x2 = np.maximum(xl - tau, al + eps), np.minimum(xl + tau, bl - eps)
         v = f(np.concatenate([x1, x2]), np.concatenate([live, live]))
         f1, f2 = v[:live.size], v[live.size:]
-        for xi, fi in ((x1, f1), (x2, f2)):
-            up, down = (fi > 0) & (xi > al), (fi <= 0) & (xi < bl)
-            al, fal = np.where(up, xi, al), np.where(up, fi, fal)
-            bl, fbl = np.where(down, xi, bl), np.where(down, fi, fbl)
-        xn = _secant(x1, f1, x2, f2)
-        xn = np.where((xn > al) & (xn < bl), xn, _inside(_secant(al, fal, bl, fbl), al, bl))
+        al, fal, bl, fbl, xn = _narrowed(al, fal, bl, fbl, x1, f1, x2, f2, rtol)
         xn = np.where(f1 == 0, x1, np.where(f2 == 0, x2, xn))
         a[live], b[live], fa[live], fb[live] = al, bl, fal, fbl
         dx[live], x[live] = np.abs(xn - xl), xn
@@ -77,13 +90,27 @@ def solve_bracketed(f, lo, hi, rtol=1e-13):
     return np.where(ok, x, end)
 
 
+def _narrowed(a, fa, b, fb, x1, f1, x2, f2, rtol):
+    """The bracket [a, b] (f(a) > 0 >= f(b)) narrowed by the values at x1 < x2 inside it, and the
+    next estimate: the secant through them inside the new bracket, else the bracket's secant."""
+    for xi, fi in ((x1, f1), (x2, f2)):
+        up, down = (fi > 0) & (xi > a), (fi <= 0) & (xi < b)
+        a, fa = np.where(up, xi, a), np.where(up, fi, fa)
+        b, fb = np.where(down, xi, b), np.where(down, fi, fb)
+    xn = _secant(x1, f1, x2, f2)
+    return a, fa, b, fb, np.where((xn > a) & (xn < b), xn, _inside(_secant(a, fa, b, fb), a, b, rtol))
+
+
 def _secant(a, fa, b, fb):
     with np.errstate(divide="ignore", invalid="ignore"):
         return np.where(fa != fb, b - fb * (b - a) / (fb - fa), 0.5 * (a + b))
 
 
-def _inside(x, a, b):
-    return np.where((x > a) & (x < b), x, 0.5 * (a + b))
+def _inside(x, a, b, rtol):
+    """x kept rtol / 4 inside [a, b] (the bracket's secant falls on an end, by rounding, when that
+    end's value is ~0: the next pair then straddles the root), the middle where x is not finite."""
+    e = np.minimum(0.25 * rtol * np.abs(b), 0.25 * (b - a))
+    return np.where(np.isfinite(x), np.minimum(np.maximum(x, a + e), b - e), 0.5 * (a + b))
 
 
 class PropUnit:
@@ -99,6 +126,11 @@ class PropUnit:
         lo_engine = 0.5 * getattr(e, "idle_rpm", 0.0) or 0.2 * getattr(e, "max_rpm", 1000.0)
         hi_engine = 3.0 * max(getattr(e, "max_rpm", 0.0), self.prop.max_rpm * self.prop.gear_ratio, 1.0)
         self.rpm_span = (max(lo_engine, 1.0) / self.prop.gear_ratio, hi_engine / self.prop.gear_ratio)
+        self._recent = ()   # the last MEMO solves' distinct inputs and steady states: seeds for the next
+        self._memo = None   # (inputs, speeds, blade angles) of those, concatenated
+
+    def __getstate__(self):   # the seeds stay in their process
+        return {k: v for k, v in self.__dict__.items() if k not in ("_recent", "_memo")} | {"_recent": (), "_memo": None}
 
     def _sfx(self):
         return f"[{self.index}]" if self.index else ""
@@ -127,6 +159,8 @@ class PropUnit:
         first, inverse = _distinct(np.stack([np.broadcast_to(c, (n,)) for c in cols], axis=1))
         m = first.size
         g = prop.gear_ratio
+        keys = np.stack([np.broadcast_to(c, (n,)) for c in cols], axis=1)[first]
+        seed_rpm, seed_pitch = self._seeds(keys)
 
         def balance(rpm, pitch, rows=None):
             """Power surplus (ft lbf/s) at propeller speeds and blade angles given for the
@@ -143,12 +177,16 @@ class PropUnit:
                               np.tile(np.arange(m), 2))
             at_stop_lo = at_stop[:m] <= 0   # cannot hold gov even at fine pitch
             at_stop_hi = at_stop[m:] >= 0   # over-speeds even at coarse pitch
-            pitch = self._pitch(balance, gov_m, m)
+            pitch = self._pitch(balance, gov_m, m, seed_pitch)
             pitch = np.where(at_stop_lo, prop.min_pitch, np.where(at_stop_hi, prop.max_pitch, pitch))
             free = at_stop_lo | at_stop_hi
-            rpm = np.where(free, self._rpm(balance, pitch, lo, hi, m), gov_m)
+            rpm = np.where(free, self._rpm(balance, pitch, lo, hi, seed_rpm), gov_m)
         else:
-            rpm = self._rpm(balance, pitch, lo, hi, m)
+            rpm = self._rpm(balance, pitch, lo, hi, seed_rpm)
+        fine = np.all(np.isfinite(keys), axis=1) & np.isfinite(rpm) & np.isfinite(pitch)
+        cur = (keys[fine], rpm[fine], pitch[fine])
+        self._recent = (self._recent + (cur,))[-MEMO:]
+        self._memo = tuple(np.concatenate(p) for p in zip(*self._recent))
         rpm, pitch = rpm[inverse], pitch[inverse]
         thrust, p_abs, J, mtip = prop.at(rpm, pitch, vel, rho, a)
         vi = prop.induced_velocity(thrust, vel, rho)
@@ -167,17 +205,37 @@ class PropUnit:
         p_abs = self.prop.power(rpm, s["pitch"], s["local"][0], rho, a)
         return (p_eng - p_abs) / np.maximum(np.abs(p_abs), 1.0)
 
-    def _rpm(self, balance, pitch, lo, hi, n):
-        return solve_bracketed(lambda x, rows: balance(x, pitch[rows], rows), lo, hi)
+    def _seeds(self, keys):
+        """(propeller speed, blade angle) at the nearest of the last solves' inputs to each row of
+        ``keys`` (distances in units of each input's spread), NaN where there is none.  Newton
+        evaluates a point again a step away, its Jacobian's rows a perturbation away: their
+        seeds are within ~1e-6 of the root where the solver's grid cells are 13 % wide."""
+        memo = self._memo
+        none = np.full(keys.shape[0], np.nan)
+        if memo is None or memo[0].shape[1] != keys.shape[1] or memo[0].shape[0] == 0:
+            return none, none
+        from scipy.spatial import cKDTree
 
-    def _pitch(self, balance, gov, n):
+        old, rpm, pitch = memo
+        fine = np.flatnonzero(np.all(np.isfinite(keys), axis=1))
+        scale = np.ptp(np.concatenate([old, keys[fine]]), axis=0)
+        scale[scale == 0] = 1.0
+        _, j = cKDTree(old / scale).query(keys[fine] / scale)
+        out_rpm, out_pitch = none.copy(), none.copy()
+        out_rpm[fine], out_pitch[fine] = rpm[j], pitch[j]
+        return out_rpm, out_pitch
+
+    def _rpm(self, balance, pitch, lo, hi, seed=None):
+        return solve_bracketed(lambda x, rows: balance(x, pitch[rows], rows), lo, hi, seed=seed)
+
+    def _pitch(self, balance, gov, n, seed=None):
         """Blade angle holding the governed speed (power absorbed rises with the angle)."""
         p = self.prop
         lo = np.full(n, p.min_pitch)
         hi = np.full(n, p.max_pitch)
         shift = 1.0 - p.min_pitch   # the solver's grid is geometric: work on angle + shift > 0
         return solve_bracketed(lambda x, rows: balance(gov[rows], x - shift, rows),
-                               lo + shift, hi + shift) - shift
+                               lo + shift, hi + shift, seed=None if seed is None else seed + shift) - shift
 
     def quantity(self, env, what, throttle, cg_in):
         s = self.steady(env, throttle, cg_in)
