@@ -97,9 +97,12 @@ def flood(grid, st: "State", points: np.ndarray, options: TrimOptions, progress,
     member = np.zeros(grid.P, dtype=bool)
     member[points] = True
     tried = np.zeros((grid.P, len(nbrs)), dtype=bool)
+    offs = np.array([nbrs[j][0] for j in range(len(nbrs))])
+    free_idx = np.flatnonzero(member & ~st.converged)
     while True:
-        free = member & ~st.converged
-        free_idx = np.flatnonzero(free)
+        # the free points whose choice can have changed: after the first wave only those just
+        # tried (and failed) and the neighbours of those just converged; any other kept its
+        # choice of none (its neighbours and its tried directions are as they were)
         if free_idx.size == 0:
             break
         chosen = np.full(free_idx.size, -1)
@@ -120,15 +123,17 @@ def flood(grid, st: "State", points: np.ndarray, options: TrimOptions, progress,
         pts = free_idx[sel]
         dirs = chosen[sel]
         tried[pts, dirs] = True
-        offs = np.array([nbrs[j][0] for j in range(len(nbrs))])
         seeds = st.z[pts + offs[dirs]]
         r = grid.solve(pts, seeds, options)
         st.store(pts, r)
+        failed, newly = pts[~r["converged"]], pts[r["converged"]]
         if once:
-            failed = pts[~r["converged"]]
             for j, (off, ok, _) in enumerate(nbrs):
                 nb = np.where(ok[failed], failed + off, 0)
                 tried[failed, j] |= ok[failed] & st.converged[nb]
+        near = [newly[ok[newly]] + off for off, ok, _ in nbrs]
+        free_idx = np.unique(np.concatenate([failed] + near))
+        free_idx = free_idx[member[free_idx] & ~st.converged[free_idx]]
         progress(done_before + int(np.sum(st.converged[points])), "continuation")
 
 
