@@ -24,6 +24,20 @@ class Counted:
         return self.g(np.asarray(x, dtype=float), np.asarray(rows))
 
 
+def spy_on_solver(monkeypatch) -> list:
+    """Every solve_bracketed call from now on: (f, lo, hi, roots, Counted) appended to the list."""
+    seen, solve = [], steady.solve_bracketed
+
+    def spy(f, lo, hi, rtol=1e-13, seed=None):
+        c = Counted(f, np.size(lo))
+        out = solve(c, lo, hi, rtol, seed)
+        seen.append((f, lo, hi, out, c))
+        return out
+
+    monkeypatch.setattr(steady, "solve_bracketed", spy)
+    return seen
+
+
 ROOTS = np.array([950.0, 1234.5678, 2222.0, 2700.0])
 
 
@@ -70,7 +84,7 @@ def test_no_sign_change_gives_the_end_with_the_smaller_value():
     np.testing.assert_array_equal(x, 300.0)
 
 
-def test_c172p_balance_every_point_at_brentqs_root_in_seven_calls():
+def test_c172p_balance_every_point_at_brentqs_root_in_seven_calls(monkeypatch):
     """The c172p's own power balance at 200 random states (speed, throttle, alpha, rates): each
     propeller speed is the root brentq finds in the grid cell the solver chose, to 1e-12, and
     the batch needed at most six paired steps after the grid (the old Illinois iterations
@@ -86,20 +100,8 @@ def test_c172p_balance_every_point_at_brentqs_root_in_seven_calls():
     u = {"elevator": z, "aileron": z, "rudder": z, "throttle": rng.uniform(0.0, 1.0, n)}
     env, _ = ac.model.env_for(rng.uniform(-0.05, 0.25, n), z, *rng.uniform(-0.3, 0.3, (3, n)),
                               rng.uniform(20.0, 75.0, n), u, fc, 0.0)
-    seen = []
-    solve = steady.solve_bracketed
-
-    def spy(f, lo, hi, rtol=1e-13, seed=None):
-        c = Counted(lambda x, rows: f(x, rows), np.size(lo))
-        out = solve(c, lo, hi, rtol, seed)
-        seen.append((f, lo, hi, out, c))
-        return out
-
-    steady.solve_bracketed = spy
-    try:
-        rpm = env.get("propulsion/engine/propeller-rpm")
-    finally:
-        steady.solve_bracketed = solve
+    seen = spy_on_solver(monkeypatch)
+    rpm = env.get("propulsion/engine/propeller-rpm")
     (f, lo, hi, out, c), = seen
     np.testing.assert_array_equal(np.sort(out), np.sort(rpm))   # distinct states: each solved once
     assert c.calls <= 1 + 6, c.calls
@@ -111,7 +113,7 @@ def test_c172p_balance_every_point_at_brentqs_root_in_seven_calls():
         assert abs(out[k] - ref) <= 1e-12 * ref, (k, out[k], ref)
 
 
-def test_points_with_equal_inputs_are_solved_once_and_get_the_same_state():
+def test_points_with_equal_inputs_are_solved_once_and_get_the_same_state(monkeypatch):
     """A Jacobian's rows that perturb only a surface or the roll rate (the propeller's x-axis
     flow does not see p) have the point's propeller inputs: solved once, the same speed as
     the point alone."""
@@ -128,20 +130,10 @@ def test_points_with_equal_inputs_are_solved_once_and_get_the_same_state():
         env, _ = ac.model.env_for(np.tile(base["alpha"], rep), z, pp, z, z, np.tile(base["V"], rep), u, fc, 0.0)
         return env.get("propulsion/engine/propeller-rpm")
 
-    sizes = []
-    solve = steady.solve_bracketed
-
-    def spy(f, lo, hi, rtol=1e-13, seed=None):
-        sizes.append(np.size(lo))
-        return solve(f, lo, hi, rtol, seed)
-
-    steady.solve_bracketed = spy
-    try:
-        alone = rpm(1)
-        many = rpm(4, p=0.01, elevator=0.1)
-    finally:
-        steady.solve_bracketed = solve
-    assert sizes == [2, 2]
+    seen = spy_on_solver(monkeypatch)
+    alone = rpm(1)
+    many = rpm(4, p=0.01, elevator=0.1)
+    assert [np.size(lo) for _, lo, *_ in seen] == [2, 2]
     np.testing.assert_array_equal(many, np.tile(alone, 4))
 
 
@@ -168,7 +160,7 @@ def test_engine_power_beyond_the_lever_stops_continues_with_the_end_slopes():
     np.testing.assert_allclose(power(rpm[rows], rows), want[rows], rtol=1e-14)
 
 
-def test_seeds_from_the_last_solves_give_the_same_root_in_fewer_calls():
+def test_seeds_from_the_last_solves_give_the_same_root_in_fewer_calls(monkeypatch):
     """The c172p at 200 random states solved cold, then again a Jacobian's step away (seeded by
     the memo of the first solve): the same roots as a cold solve to 1e-13, in at most 3 calls;
     a seed in another grid cell than the root's changes nothing (the grid's cell decides)."""
@@ -188,28 +180,17 @@ def test_seeds_from_the_last_solves_give_the_same_root_in_fewer_calls():
         env, _ = ac.model.env_for(alpha, z, z, z, z, V + dV, u, fc, 0.0)
         return env.get("propulsion/engine/propeller-rpm")
 
-    calls = []
-    solve = steady.solve_bracketed
-
-    def spy(f, lo, hi, rtol=1e-13, seed=None):
-        c = Counted(f, np.size(lo))
-        out = solve(c, lo, hi, rtol, seed)
-        calls.append(c.calls)
-        return out
-
-    steady.solve_bracketed = spy
-    try:
-        unit._recent, unit._memo = (), None
-        rpm()
-        seeded = rpm(1e-6 * 50.0)
-        unit._recent, unit._memo = (), None
-        cold = rpm(1e-6 * 50.0)
-        # seeds from far-away states only (a 20 ft/s faster batch): still the grid's roots
-        unit._recent, unit._memo = (), None
-        rpm(20.0)
-        far = rpm(1e-6 * 50.0)
-    finally:
-        steady.solve_bracketed = solve
+    seen = spy_on_solver(monkeypatch)
+    unit._recent, unit._memo = (), None
+    rpm()
+    seeded = rpm(1e-6 * 50.0)
+    unit._recent, unit._memo = (), None
+    cold = rpm(1e-6 * 50.0)
+    # seeds from far-away states only (a 20 ft/s faster batch): still the grid's roots
+    unit._recent, unit._memo = (), None
+    rpm(20.0)
+    far = rpm(1e-6 * 50.0)
+    calls = [c.calls for *_, c in seen]
     np.testing.assert_allclose(seeded, cold, rtol=1e-13)
     np.testing.assert_allclose(far, cold, rtol=1e-13)
     assert calls[1] <= 3 < calls[0], calls
