@@ -23,7 +23,7 @@ import math
 import numpy as np
 from viser import _messages
 
-from . import scene
+from . import motion, scene
 from .style import SCENE_AMBIENT
 
 PANEL_PX = 336  # viser's medium control panel (20 em of 16 px) and its margin
@@ -55,6 +55,7 @@ def configure(client) -> None:
     sc.configure_default_lights(False, cast_shadow=False)
     sc.add_light_ambient("/ambient", color=(255, 255, 255), intensity=SCENE_AMBIENT)
     client._websock_connection.queue_message(_messages.RunJavascriptMessage(source=HIDE_BACKGROUND_JS))
+    client._websock_connection.queue_message(_messages.RunJavascriptMessage(source=motion.MOTION_JS))
 
 
 CAMERA_VIEWS = ("reset", "top", "side")

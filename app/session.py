@@ -25,7 +25,7 @@ from aeset.engine.errors import AesetError, SpecError
 from aeset.engine.lines import compute_line
 from aeset.engine.section import Section
 
-from . import figures, line_figures, scene
+from . import figures, line_figures, motion, scene
 from .chain import Chain, Later, condition_text
 from .choose import Choosing
 from .depth_actions import PointDepth
@@ -186,6 +186,7 @@ class Session(Choosing, PointDepth, Exporting, LiveSteps):
         self.jobs.stop()
         self.live_worker.close()
         self.flight.stop()
+        motion.clear(self.view)  # an image still being painted is not sent to the closed tab
 
     # -- the section level ---------------------------------------------------------------
     def show(self, section: Section, source: str, *, sync_form: bool = False) -> str:

@@ -29,7 +29,7 @@ import numpy as np
 
 from aeset.engine.section import Section
 
-from . import canvas, live_scene, scene
+from . import canvas, live_scene, motion, scene
 from .canvas import CAMERA_VIEWS, PANEL_PX, camera_for
 from .style import (CURVE_STYLE, FRAME_COLOR, LIMIT_COLORS, LINE_COLOR, UNATTAINABLE, marker_mesh, marker_sprite,
                     scene_color, scene_mesh_color)
@@ -73,6 +73,10 @@ class View:
         self.level_handles: dict[str, list] = {}  # colouring -> its marker meshes (built on first use)
         self.marker_mode = "merged"  # or "batched" (instanced): see _markers
         self.title = None
+        self.motion: list = []  # per shown layer: its marks as one image, drawn while the camera moves
+        self.motion_gen = 0  # counts the view's changes: an image painted for an older one is not sent
+        self.motion_thread = None
+        self._motion_later = False  # a live drag: the images are made again at its last step
 
     # -- the section ---------------------------------------------------------------------
     def _clear(self) -> None:
@@ -87,6 +91,7 @@ class View:
             for _, h in hs:
                 h.remove()
         self.level_handles = {}
+        motion.clear(self)
         self.clear_point()
         self.clear_line()
 
@@ -165,8 +170,13 @@ class View:
     def update_markers(self, section: Section, title: str | None = None) -> bool:
         """A live step: ``section`` (same grid) shown in place, its markers where they were and of
         their new classes; the title set to ``title``, hidden while None; False if the grid differs
-        (``live_scene.update_in_place``)."""
-        return live_scene.update_in_place(self, section, title)
+        (``live_scene.update_in_place``).  During a drag (``title`` None) the motion images are
+        removed, not made again: the step's last frame (with its title) makes them."""
+        self._motion_later = title is None
+        try:
+            return live_scene.update_in_place(self, section, title)
+        finally:
+            self._motion_later = False
 
     def _levels(self, variable: str) -> list:
         """The markers coloured by a level variable (one disc mesh per level and layer), built once."""
@@ -240,6 +250,10 @@ class View:
             h.visible = self._line_layer_shown()
         for h in self.boundaries:
             h.visible = options.curves
+        if self._motion_later:
+            motion.clear(self)
+        else:
+            motion.refresh(self)
 
     def refill_faint(self, k: int, force: bool = False) -> None:
         """Layer ``k``'s faint dots for the shown section, colouring and Faint strength (sent only

@@ -24,15 +24,18 @@ dots, the tick labels and the title):
   one point cloud of washed dots per other layer, lines in screen pixels, the curves and the
   surfaces simplified and the attainability surface coloured by its limiting variable; the
   meshes in the toon material, on a dense grid the discs, diamonds and squares point sprites
-  (``style.SPRITES``), and viser's unused background-image quad not drawn (``app/canvas.py``).
+  (``style.SPRITES``), and viser's unused background-image quad not drawn (``app/canvas.py``);
+  while the camera moves, each layer's marks as one image at half the pixel ratio
+  (``app/motion.py``: a level of detail; the frame at rest is the full scene).
 
 The ways other than 'now' draw the background quad (as the explorer did then) and give
 meshes the standard material.
 
-Each is measured twice: ``render ms``, the median time of one synchronous render of the whole
-scene in the page (three.js ``render`` + a 1-pixel read-back, the camera turned a little
-between renders: the drawing cost itself, least disturbed by other load), and ``fps``, the
-frames drawn per second (the renderer's render calls; the page draws on demand) while a real
+Each is measured three times: ``render ms``, the median time of one synchronous render of the whole
+scene at rest in the page (three.js ``render`` + a 1-pixel read-back, the camera turned a little
+between renders: the drawing cost itself, least disturbed by other load), ``mv ms`` and
+``mv cpu``, the same for frames of a moving camera (for 'now' the motion images; the older
+ways have none and draw the same frame), and ``fps``, the frames drawn per second (the renderer's render calls; the page draws on demand) while a real
 mouse drag orbits the camera for a few seconds.  ``cpu ms`` is the CPU time the browser's
 processes (all threads: the page and the software rasterizer) spent per synchronous render:
 on a loaded machine wall times stretch with the other work, CPU time much less, so the
@@ -99,19 +102,33 @@ def orbit(tab, seconds: float) -> dict:
             "p95_ms": float(np.percentile(dt, 95)), "moves": k, "camera_moved": float(np.linalg.norm(cam1 - cam0))}
 
 
+# the renderer caught in the scene's onBeforeRender, chained to the page's own hook there
+# (the explorer's motion script, app/motion.py)
 RENDER_SETUP = """() => { const m = window.__viserMutable; return new Promise((res) => {
-    m.scene.onBeforeRender = (r) => { window.__aeRenderer = r; }; m.requestRender();
-    setTimeout(() => res(!!window.__aeRenderer), 400); }); }"""
-RENDER_TIME = """(n) => { const m = window.__viserMutable, r = window.__aeRenderer, cam = m.camera;
+    const prev = m.scene.onBeforeRender;
+    if (!prev.__aeCatch) { const f = function (r) { window.__aeRenderer = r; return prev.apply(this, arguments); };
+        f.__aeCatch = true; m.scene.onBeforeRender = f; }
+    m.requestRender(); setTimeout(() => res(!!window.__aeRenderer), 400); }); }"""
+# n synchronous renders, the camera turned a little each time: with the motion script on
+# ('moving'), each is a frame of a moving camera; off, each is drawn as a frame at rest
+RENDER_TIME = """([n, moving]) => { const m = window.__viserMutable, r = window.__aeRenderer, cam = m.camera;
+    const mo = window.__aesetMotion, was = mo ? mo.enabled : null; if (mo) mo.enabled = moving;
     const gl = r.getContext(), px = new Uint8Array(4), p0 = cam.position.clone(), q0 = cam.quaternion.clone();
     const ts = [];
     for (let i = 0; i < n; i++) {
         cam.position.copy(p0); cam.quaternion.copy(q0); cam.rotateY(0.004 * i); cam.updateMatrixWorld();
         const t0 = performance.now(); r.render(m.scene, cam);
         gl.readPixels(0, 0, 1, 1, gl.RGBA, gl.UNSIGNED_BYTE, px); ts.push(performance.now() - t0); }
-    cam.position.copy(p0); cam.quaternion.copy(q0); cam.updateMatrixWorld(); m.requestRender();
+    cam.position.copy(p0); cam.quaternion.copy(q0); cam.updateMatrixWorld(); if (mo) mo.enabled = was; m.requestRender();
     ts.sort((a, b) => a - b);
     return {ms: ts[Math.floor(n / 2)], triangles: r.info.render.triangles, calls: r.info.render.calls}; }"""
+
+
+# every motion image node of the page has its texture (app/motion.py)
+MOTION_READY = """(n) => { const m = window.__viserMutable; let k = 0;
+    for (const name in m.nodeRefFromName) if (name.startsWith("/aeset/motion/L") && m.nodeRefFromName[name]) {
+        let ok = false; m.nodeRefFromName[name].traverse((c) => { if (c.material && c.material.map) ok = true; }); k += ok; }
+    return k >= n; }"""
 
 
 def browser_cpu() -> float:
@@ -143,13 +160,18 @@ def browser_cpu() -> float:
 
 
 def render_cost(tab, n: int = 15) -> dict:
-    """Median ms of one synchronous render of the page's scene, and the browser's CPU ms per
-    render (see the module docstring)."""
+    """Median ms of one synchronous render of the page's scene at rest, and the browser's CPU ms
+    per render (see the module docstring); ``moving_ms``: the same for a frame of a moving camera
+    (the explorer's motion images, ``app/motion.py``; the older ways have none: the same frame)."""
     if not tab.page.evaluate(RENDER_SETUP):
-        return {"ms": float("nan"), "cpu_ms": float("nan"), "triangles": 0, "calls": 0}
+        return {"ms": float("nan"), "cpu_ms": float("nan"), "moving_ms": float("nan"), "moving_cpu_ms": float("nan"),
+                "triangles": 0, "moving_triangles": 0, "calls": 0}
     c0 = browser_cpu()
-    r = tab.page.evaluate(RENDER_TIME, n)
-    return r | {"cpu_ms": (browser_cpu() - c0) / n * 1000}
+    r = tab.page.evaluate(RENDER_TIME, [n, False])
+    r = r | {"cpu_ms": (browser_cpu() - c0) / n * 1000}
+    c0 = browser_cpu()
+    mv = tab.page.evaluate(RENDER_TIME, [n, True])
+    return r | {"moving_ms": mv["ms"], "moving_cpu_ms": (browser_cpu() - c0) / n * 1000, "moving_triangles": mv["triangles"]}
 
 
 # the glyphs as the explorer drew them before their levels of detail: convex shapes fanned
@@ -231,8 +253,11 @@ def standard_material(session, sec) -> None:
 
 def draw_prev(session, sec, title: str) -> list:
     """The scene of ``sec`` as the explorer drew it before the toon material (the background
-    quad is drawn by the caller)."""
+    quad is drawn by the caller) and the motion images."""
+    from aeset.app import motion
+
     session.show(sec, title)
+    motion.clear(session.view)
     standard_material(session, sec)
     return []
 
@@ -240,10 +265,11 @@ def draw_prev(session, sec, title: str) -> list:
 def draw_last(session, sec, title: str) -> list:
     """The scene of ``sec`` as the explorer drew it before the glyphs' levels of detail (see the
     module docstring): the session's own view, its marker meshes and faint dots changed in place."""
-    from aeset.app import scene
+    from aeset.app import motion, scene
     from aeset.app.style import CURVE_STYLE
 
     session.show(sec, title)
+    motion.clear(session.view)
     standard_material(session, sec)
     view = session.view
     lay = view.layout
@@ -326,6 +352,7 @@ MODES = ("before", "last", "prev", "now")
 
 
 def main(argv=None) -> int:
+    from aeset.app import motion
     from aeset.app.studio import Studio
     from aeset.engine.cache import SectionCache
 
@@ -367,6 +394,11 @@ def main(argv=None) -> int:
                         tab.session.show(sec, f"bench {name} {mode}")
                     tab.session.view.frame(force=True)  # each way from the same camera (an orbit moved it)
                 background(tab, mode != "now")
+                if mode == "now":  # the motion images painted, sent and loaded
+                    motion.wait(tab.session.view, 120)
+                    t0 = time.monotonic()
+                    while not tab.page.evaluate(MOTION_READY, len(tab.session.view.motion)) and time.monotonic() - t0 < 60:
+                        time.sleep(0.1)
                 tab.wait_rendered(120)
                 r = render_cost(tab) | orbit(tab, args.seconds)
                 rows.append((name, mode, int(np.sum(sec["stability"] >= 0)), r))
@@ -375,10 +407,13 @@ def main(argv=None) -> int:
                         h.remove()
     print(f"\norbit in headless Chromium (software WebGL), viewport {w}x{hgt}, {args.seconds:g} s mouse drag each; "
           f"load average {os.getloadavg()[0]:.1f} on {os.cpu_count()} cores")
-    print(f"{'grid':<16}{'way':<8}{'markers':>8}{'triangles':>10}{'render ms':>10}{'cpu ms':>8}{'fps':>7}"
-          f"{'frame ms':>9}{'p95 ms':>8}{'camera moved':>13}")
+    print("triangles, render ms, cpu ms: a frame at rest; mv tri, mv ms, mv cpu: a frame of a moving camera; "
+          "fps, frame ms, p95 ms: while orbiting")
+    print(f"{'grid':<16}{'way':<8}{'markers':>8}{'triangles':>10}{'render ms':>10}{'cpu ms':>8}{'mv tri':>8}"
+          f"{'mv ms':>7}{'mv cpu':>7}{'fps':>7}{'frame ms':>9}{'p95 ms':>8}{'camera moved':>13}")
     for name, mode, markers, r in rows:
         print(f"{name:<16}{mode:<8}{markers:>8d}{r['triangles']:>10d}{r['ms']:>10.1f}{r['cpu_ms']:>8.1f}"
+              f"{r['moving_triangles']:>8d}{r['moving_ms']:>7.1f}{r['moving_cpu_ms']:>7.1f}"
               f"{r['fps']:>7.1f}{r['median_ms']:>9.1f}{r['p95_ms']:>8.1f}{r['camera_moved']:>13.2f}")
     by = {(name, mode): r for name, mode, _, r in rows}
     fps = {k: r["fps"] for k, r in by.items()}

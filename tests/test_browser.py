@@ -133,6 +133,89 @@ def test_the_background_quad_is_drawn_only_with_a_background_image(tab):
     assert marker_pixels(scene_png(tab)) > 500  # the scene itself is still drawn
 
 
+MOTION_READY = """() => { const m = window.__viserMutable, o = m && m.nodeRefFromName["/aeset/motion/L0"];
+    let ok = false; if (o) o.traverse((c) => { if (c.material && c.material.map) ok = true; }); return ok; }"""
+# one frame of a camera turned by ``eps`` (rad) drawn in the page, as the canvas holds it
+# afterwards, and the visibility the motion script gave layer 0's nodes in it
+MOVING_FRAME = """(eps) => { const m = window.__viserMutable, cam = m.camera; return new Promise((res) => {
+    const prev = m.scene.onBeforeRender;
+    m.scene.onBeforeRender = function (r) { window.__aeRenderer = r; return prev.apply(this, arguments); };
+    m.requestRender();
+    setTimeout(() => { m.scene.onBeforeRender = prev; const r = window.__aeRenderer, q0 = cam.quaternion.clone();
+        cam.rotateY(eps); cam.updateMatrixWorld(); r.render(m.scene, cam);
+        const vis = {};
+        for (const k in m.nodeRefFromName) if (/^[/]aeset[/](motion[/])?L0/.test(k)) vis[k] = m.nodeRefFromName[k].visible;
+        const out = {vis, ratio: r.getPixelRatio(), url: r.domElement.toDataURL("image/png"),
+                     frames: window.__aesetMotion.movingFrames};
+        cam.quaternion.copy(q0); cam.updateMatrixWorld(); m.requestRender(); res(out); }, 400); }); }"""
+
+
+def test_a_moving_camera_draws_each_layer_as_one_image_and_the_rest_frame_is_unchanged(tab):
+    """Issue 11.10 (orbit speed, app/motion.py).  In a frame whose camera moved, layer 0's marks
+    are its one image (its marker nodes hidden), drawn at half the pixel ratio, with each class
+    in its legend colour at its markers' places; after a real mouse orbit, the frame at rest from
+    the same camera equals the frame before the orbit (viser's adaptive pixel ratio, which
+    lowered it after slow frames, is fixed at the device's)."""
+    import base64
+
+    from aeset.app import scene
+    from aeset.app.motion import MOTION_PIXELS, PREFIX
+    from aeset.app.studio import project
+
+    from aeset.app import motion
+
+    with tab.session.lock:
+        tab.session.view.frame(force=True)
+    assert motion.wait(tab.session.view)
+    wait_until(lambda: tab.page.evaluate(MOTION_READY), 30, "layer 0's image loaded in the page")
+    before = decode_png(tab.wait_rendered(30))
+    sec = tab.session.section
+    lay = scene.layout_for(sec)
+    got = tab.page.evaluate(MOVING_FRAME, 1e-5)
+    image = f"{PREFIX}0"
+    assert got["vis"].get(image) is True, got["vis"]
+    markers = [k for k in got["vis"] if k.startswith("/aeset/L0/")]
+    assert markers and not any(got["vis"][k] for k in markers), got["vis"]
+    assert got["ratio"] == pytest.approx(MOTION_PIXELS * 1.0)  # the headless page's devicePixelRatio is 1
+    rgb = decode_png(base64.b64decode(got["url"].split(",", 1)[1])).astype(float)
+    err = {}
+    for m in scene.class_markers(sec, lay):
+        if len(m.positions) < 3 or m.glyph not in ("disc", "diamond", "square", "triangle"):
+            continue  # filled glyphs: their centre pixel is the class colour (bars and rings are thinner)
+        want = np.asarray(CLASS_STYLE[m.key].color, dtype=float)
+        d = []
+        for x, y in project(tab.session.client.camera, m.positions)[:150] * got["ratio"]:
+            xi, yi = int(round(x)), int(round(y))
+            win = rgb[max(yi - 1, 0):yi + 2, max(xi - 1, 0):xi + 2].reshape(-1, 3)
+            if len(win):
+                d.append(np.min(np.linalg.norm(win - want, axis=1)))
+        err[m.key] = float(np.median(d))
+    assert err and max(err.values()) <= 25, err
+
+    box = tab.scene_box()
+    cx, cy = box["x"] + box["width"] / 2, box["y"] + box["height"] / 2
+    tab.page.mouse.move(cx, cy)
+    tab.page.mouse.down()
+    t0 = time.monotonic()
+    while (el := time.monotonic() - t0) < 2.5:  # long enough for viser's adaptive pixel ratio to act
+        tab.page.mouse.move(cx - 150 + 300 * el / 2.5, cy + 20 * np.sin(2 * np.pi * el / 2.5))
+        time.sleep(0.01)
+    tab.page.mouse.up()
+    assert tab.page.evaluate("() => window.__aesetMotion.movingFrames") > got["frames"] + 3
+    time.sleep(1.0)
+    with tab.session.lock:  # the camera put back (via another view: the server may not know the orbit's camera)
+        tab.session.view.aim("top")
+    tab.wait_rendered(30)
+    with tab.session.lock:
+        tab.session.view.aim("reset")
+    after = decode_png(tab.wait_rendered(30))
+    x0, y0, w, h = (int(round(box[k])) for k in ("x", "y", "width", "height"))
+    w -= 340  # the scene left of the panel (PANEL_PX)
+    diff = np.abs(before[y0:y0 + h, x0:x0 + w].astype(int) - after[y0:y0 + h, x0:x0 + w].astype(int)).max(axis=2)
+    # the same camera, the same pixels: at most 0.1 % of them differ by more than 4 (of 255)
+    assert np.mean(diff > 4) <= 0.001, (np.mean(diff > 4), diff.max())
+
+
 def test_choosing_aircraft_and_preset_in_the_panel_changes_the_scene(tab):
     before = scene_png(tab)
     choose(tab, "Paper preset", "f14-fig8c")

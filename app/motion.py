@@ -1,0 +1,263 @@
+"""The scene while the camera moves: each layer's marks drawn as one image (a level of detail).
+
+In software WebGL (no GPU) a frame costs about the vertices drawn: each marker mesh vertex or
+point-cloud dot costs microseconds (``bench/app_orbit.py``), so a 100 x 100 section or a
+40 x 40 x 12 stack cannot orbit smoothly however few triangles a glyph has.  As in
+ParaView's level of detail while interacting, the page draws a cheaper scene only while the
+camera moves: each shown layer's marks (class glyphs or level discs, the unattainable,
+alternate and limit-boundary dots, a stack's faint dots, as the view shows them) are painted
+here into one RGBA image, ``layer_image``, and sent as an image node (two triangles) under
+``/aeset/motion/L<k>``, hidden (``refresh``: by a thread, shortly after each change of the view).
+The script ``MOTION_JS`` (sent once per tab by ``canvas.configure``) compares the camera of each
+frame with the previous frame's: in a frame whose camera moved (in it or less than
+``MOTION_HOLD_MS`` before), it shows a layer's image (once its texture has loaded), hides that
+layer's nodes ``/aeset/L<k>/...``, draws at ``MOTION_PIXELS`` of the pixel ratio and a stack's
+translucent surfaces in one pass; in any other frame it leaves every node as the server set it,
+so the frame at rest is the full scene, drawn exactly as without the images.  A moving frame
+asks for one more frame ``MOTION_HOLD_MS`` later, which is the rest frame once the camera has
+stopped.  The frame, ticks, labels, curves, surfaces, pick ring and line stay as they are.
+
+The script also fixes the canvas's pixel ratio at the device's (viser's dev setting
+``fixedDpr``): viser otherwise lowers it after a few slow frames and keeps it lowered, so a
+rest frame after an orbit was blurrier than the one before.  Without viser's page internals
+(``window.__viserMutable``, another viser) the script does nothing and the images stay hidden.
+"""
+from __future__ import annotations
+
+import functools
+import threading
+import time
+from dataclasses import replace
+
+import numpy as np
+
+from . import scene
+from .style import LINE_COLOR, UNATTAINABLE, marker_mesh
+
+PREFIX = "/aeset/motion/L"
+PIXEL_BUDGET = 1_000_000  # image pixels of all layers together
+MIN_CELL_PX, MAX_CELL_PX = 4, 16  # image pixels along a grid cell
+SUPERSAMPLE = 4  # samples along a pixel when painting a glyph's coverage
+SETTLE_S = 0.3  # the images are made this long after the view's last change
+_lock = threading.RLock()  # view.motion and view.motion_gen, between the session's and the painter's threads
+BELOW = 0.03  # the image lies this far under its layer (under the dots at -0.02): never over a mark
+
+# the script (see the module docstring); window.__aesetMotion.enabled = false turns it off.
+# A frame is a moving frame if the camera changed in it or less than MOTION_HOLD_MS before
+# (a drag's frames do not all see a new camera).  In a moving frame a stack's translucent
+# surfaces are drawn in one pass (three.js draws a translucent double-sided mesh twice, back
+# faces then front faces: the order shows less while moving).  A shown image is drawn opaque (its uncovered pixels discarded: one pass, no blending), and a
+# moving frame is drawn at MOTION_PIXELS of the rest frame's pixel ratio (fewer pixels to shade)
+MOTION_PIXELS = 0.5
+MOTION_HOLD_MS = 150  # a frame within this long of the camera's last change is a moving frame
+MOTION_JS = """(function motion(n) {
+  const m = window.__viserMutable;
+  if (!m || !m.scene || !m.nodeRefFromName) { if (n < 300) setTimeout(() => motion(n + 1), 100); return; }
+  if (window.__aesetMotion) return;
+  const st = window.__aesetMotion = {enabled: true, moving: false, movingFrames: 0, restFrames: 0};
+  const tp = window.__viserTestpoints, dev = tp && tp.devSettings;
+  if (dev && dev.get().fixedDpr == null) dev.set({fixedDpr: window.devicePixelRatio || 1});
+  const rest = () => (dev && dev.get().fixedDpr) || window.devicePixelRatio || 1;
+  const PREFIX = "%s", REST = /^\\/aeset\\/L(\\d+)\\//, SHARE = %r, HOLD = %r, SURFACES = "/aeset/surfaces/";
+  let last = null, movedAt = -1e9, timer = null;
+  const quad = (obj) => { let q = null; obj.traverse((o) => { if (o.material && o.material.map) q = o; }); return q; };
+  const prev = m.scene.onBeforeRender;
+  m.scene.onBeforeRender = function (renderer, scene, camera) {
+    if (typeof prev === "function") prev.apply(this, arguments);
+    const now = camera.matrixWorld.elements.concat(camera.projectionMatrix.elements);
+    const t = performance.now();
+    if (last !== null && now.some((v, i) => v !== last[i])) movedAt = t;
+    last = now;
+    st.moving = st.enabled && t - movedAt < HOLD;
+    if (st.moving) {  // and one more frame once the camera has been still for HOLD ms: the rest frame
+      st.movingFrames++;
+      clearTimeout(timer);
+      timer = setTimeout(() => { if (m.requestRender) m.requestRender(); }, HOLD + 10);
+    } else st.restFrames++;
+    const shown = new Set();
+    for (const name in m.nodeRefFromName) {
+      if (!name.startsWith(PREFIX)) continue;
+      const obj = m.nodeRefFromName[name], q = obj && quad(obj);
+      if (!q) continue;
+      const on = st.moving;
+      obj.visible = on;
+      if (!on) continue;
+      shown.add(name.slice(PREFIX.length));
+      if (q.material.transparent) {
+        q.material.transparent = false; q.material.alphaTest = 0.5; q.material.needsUpdate = true;
+      }
+    }
+    for (const name in m.nodeRefFromName) {  // translucent double-sided surfaces: one pass, not two
+      if (!name.startsWith(SURFACES) || !m.nodeRefFromName[name]) continue;
+      m.nodeRefFromName[name].traverse((o) => { if (o.material) o.material.forceSinglePass = shown.size > 0; });
+    }
+    const ratio = shown.size ? rest() * SHARE : rest();
+    if (renderer.getPixelRatio() !== ratio) renderer.setPixelRatio(ratio);
+    if (!shown.size) return;
+    for (const name in m.nodeRefFromName) {
+      const k = REST.exec(name), obj = m.nodeRefFromName[name];
+      if (k && obj && shown.has(k[1])) obj.visible = false;
+    }
+  };
+})(0);""" % (PREFIX, MOTION_PIXELS, MOTION_HOLD_MS)
+
+
+def cell_pixels(shape: tuple[int, ...]) -> int:
+    """Image pixels along a grid cell: all layers' images within ``PIXEL_BUDGET`` pixels."""
+    n = int(np.prod(shape[:2])) * (shape[2] if len(shape) > 2 else 1)
+    return int(np.clip(np.floor(np.sqrt(PIXEL_BUDGET / max(n, 1))), MIN_CELL_PX, MAX_CELL_PX))
+
+
+def _samples(ppc: int, px_w: float, px_h: float) -> np.ndarray:
+    """(ppc*S, ppc*S, 2) sample points of one cell (world offsets from its centre), row 0 lowest y."""
+    s = (np.arange(ppc * SUPERSAMPLE) + 0.5) / SUPERSAMPLE - ppc / 2
+    x, y = np.meshgrid(s * px_w, s * px_h)
+    return np.stack([x, y], axis=-1)
+
+
+@functools.lru_cache(maxsize=64)
+def coverage(shape: tuple, ppc: int, px_w: float, px_h: float) -> np.ndarray:
+    """(ppc, ppc) share of each pixel of a cell that a mark covers.  ``shape``: ('mesh', glyph,
+    detail, radius) a glyph's triangles (``style.marker_mesh``) scaled by radius; ('circle' |
+    'square', half-width) a dot as viser draws a point ``half-width`` in size."""
+    p = _samples(ppc, px_w, px_h).reshape(-1, 2)
+    if shape[0] == "mesh":
+        _, glyph, detail, radius = shape
+        v, f = marker_mesh(glyph, detail)
+        tri = v[f][:, :, :2].astype(float) * radius  # (F, 3, 2)
+        a, b, c = tri[:, 0], tri[:, 1], tri[:, 2]
+
+        def side(u, w):  # sign of the cross product (w - u) x (p - u), per face and sample
+            return (w[:, None, 0] - u[:, None, 0]) * (p[None, :, 1] - u[:, None, 1]) - \
+                   (w[:, None, 1] - u[:, None, 1]) * (p[None, :, 0] - u[:, None, 0])
+        s1, s2, s3 = side(a, b), side(b, c), side(c, a)
+        inside = ((s1 >= 0) & (s2 >= 0) & (s3 >= 0)) | ((s1 <= 0) & (s2 <= 0) & (s3 <= 0))
+        hit = inside.any(axis=0)
+    elif shape[0] == "circle":
+        hit = np.hypot(p[:, 0], p[:, 1]) <= shape[1]
+    elif shape[0] == "square":
+        hit = np.max(np.abs(p), axis=1) <= shape[1]
+    else:
+        raise ValueError(f"unknown mark shape {shape[0]!r}")
+    return hit.reshape(ppc, SUPERSAMPLE, ppc, SUPERSAMPLE).mean(axis=(1, 3))
+
+
+def layer_marks(sec, lay: scene.Layout, o, k: int) -> list[tuple[np.ndarray, tuple, np.ndarray]]:
+    """What layer ``k`` of section ``sec`` shows with view options ``o``, back to front, as
+    (positions (N, 3), mark shape (see ``coverage``), colours (N, 3) uint8): the same choices
+    as ``View.apply_options``."""
+    from .view import ALTERNATE_MARK, FAINT_DOT
+
+    r = lay.marker_radius
+    out = []
+
+    def each(pos, shape, color):
+        if len(pos):
+            out.append((np.asarray(pos, float), shape, np.broadcast_to(np.asarray(color, np.uint8), (len(pos), 3))))
+    if lay.layers > 1 and k != o.layer:  # a faint layer: its dots (View.refill_faint)
+        colouring = "class" if o.colouring == "class" or o.colouring not in sec.data else o.colouring
+        pos, cols = scene.layer_points(sec, lay, k, colouring)
+        a = float(np.clip(o.faint, 0.0, 1.0))
+        each(pos, ("circle", FAINT_DOT * r), np.rint(a * cols + (1.0 - a) * 255.0))
+        return out
+    if o.boundary:
+        pos, cols, _ = scene.boundary_points(sec, lay, k)
+        each(pos, ("square", 1.15 * r), cols)
+    each(scene.alternate_points(sec, lay, k), ("square", ALTERNATE_MARK * r), LINE_COLOR)
+    if o.colouring == "class" or o.colouring not in sec.data:
+        sets = scene.class_markers(sec, lay, k)
+    else:
+        sets = scene.level_markers(sec, lay, o.colouring, k)
+    for m in sets:
+        each(m.positions, ("mesh", "disc" if o.colouring != "class" and o.colouring in sec.data else m.glyph,
+                           m.detail, r), m.color)
+    if o.unattainable:
+        each(scene.unattainable_points(sec, lay, k), ("circle", 0.5 * r), UNATTAINABLE.color)
+    return out
+
+
+def layer_image(lay: scene.Layout, marks, ppc: int) -> np.ndarray:
+    """(ny * ppc, nx * ppc, 4) uint8 RGBA image of ``marks`` (``layer_marks``) over the layer's
+    grid, row 0 at the lowest y (viser draws an image's first row at its -y edge).  Texels are
+    the marks' sRGB colours: viser's image material draws them as they are (measured in the
+    browser test), so a mark draws in its legend colour; uncovered pixels are transparent white."""
+    nx, ny = lay.shape[0], lay.shape[1]
+    dx, dy = lay.spacing
+    img = np.ones((ny, nx, ppc, ppc, 4), dtype=np.float32)
+    img[..., 3] = 0.0
+    for pos, shape, cols in marks:
+        i = np.clip(np.rint(pos[:, 0] / dx).astype(int), 0, nx - 1)
+        j = np.clip(np.rint(pos[:, 1] / dy).astype(int), 0, ny - 1)
+        a = coverage(shape, ppc, dx / ppc, dy / ppc).astype(np.float32)[None, :, :, None]
+        col = (np.asarray(cols, np.float32) / 255.0)[:, None, None, :]
+        cell = img[j, i]
+        cell[..., :3] = a * col + (1.0 - a) * cell[..., :3]
+        cell[..., 3:] = a + (1.0 - a) * cell[..., 3:]
+        img[j, i] = cell
+    out = img.transpose(0, 2, 1, 3, 4).reshape(ny * ppc, nx * ppc, 4)
+    return np.rint(np.clip(out, 0.0, 1.0) * 255.0, dtype=np.float32).astype(np.uint8)
+
+
+def shown_layers(lay: scene.Layout, o) -> list[int]:
+    """The layers ``View.apply_options`` shows with options ``o``."""
+    return [k for k in range(lay.layers)
+            if (o.layers_visible[k] if k < len(o.layers_visible) else True) and not (o.only_layer and k != o.layer)]
+
+
+def refresh(view) -> None:
+    """Replace ``view``'s motion images by ones of what it shows now.  The old ones go at once;
+    the new ones are painted and sent by a thread after ``SETTLE_S`` (painting and PNG-encoding
+    a 100 x 100 layer takes a few tenths of a second: not in the step of a click or a slider),
+    unless the view changed again meanwhile."""
+    with _lock:
+        clear(view)
+        if view.section is None or view.layout is None:
+            return
+        gen = view.motion_gen
+        snap = (view.section, view.layout, replace(view.options))
+    t = threading.Thread(target=_build, args=(view, gen, snap), name="aeset-motion", daemon=True)
+    view.motion_thread = t
+    t.start()
+
+
+def _build(view, gen: int, snap) -> None:
+    time.sleep(SETTLE_S)
+    sec, lay, o = snap
+    ppc = cell_pixels(tuple(lay.shape))
+    nx, ny = lay.shape[0], lay.shape[1]
+    dx, dy = lay.spacing
+    for k in shown_layers(lay, o):
+        if view.motion_gen != gen:
+            return
+        marks = layer_marks(sec, lay, o, k)
+        if not marks:
+            continue
+        img = layer_image(lay, marks, ppc)
+        with _lock:
+            if view.motion_gen != gen:
+                return
+            view.motion.append(view.client.scene.add_image(
+                f"{PREFIX}{k}", img, nx * dx, ny * dy, format="png", cast_shadow=False, receive_shadow=False,
+                position=((nx - 1) * dx / 2, (ny - 1) * dy / 2, lay.z(k) - BELOW), visible=False))
+
+
+def wait(view, timeout: float = 30.0) -> bool:
+    """Until ``view``'s motion images are sent (tests, the bench); False on a timeout."""
+    t = getattr(view, "motion_thread", None)
+    if t is not None:
+        t.join(timeout)
+        return not t.is_alive()
+    return True
+
+
+def clear(view) -> None:
+    """Remove ``view``'s motion images (and stop a thread still making them)."""
+    with _lock:
+        view.motion_gen += 1
+        for h in view.motion:
+            h.remove()
+        view.motion = []
+
+
+__all__ = ["MOTION_JS", "PREFIX", "cell_pixels", "coverage", "layer_marks", "layer_image", "shown_layers", "refresh",
+           "wait", "clear"]
