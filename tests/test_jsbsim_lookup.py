@@ -68,3 +68,19 @@ def test_a_product_with_a_zero_factor_skips_its_table(tmp_path):
     assert np.array_equal(zero, np.zeros(3)) and not calls
     out = e(Env(3, {"aero/alpha-rad": alpha, "aero/qbar-psf": qbar, "fcs/speedbrake-pos-rad": 0.7}, {}))
     assert calls and np.array_equal(out, qbar * 0.7 * (1.5 + (-2.5 - 1.5) * alpha))
+
+
+def test_a_shipped_name_resolves_to_its_listed_model_and_others_are_refused():
+    """``jsbsim:NAME`` finds the model directly (without reading every shipped model's file), the
+    same path the listing has; a name that is not a shipped model is refused in one line."""
+    from aeset.engine.jsbsim.aircraft import resolve, shipped_models
+    from aeset.engine.jsbsim.xml import JSBSimError
+
+    models = shipped_models()
+    assert len(models) > 20
+    for name, path in models.items():
+        assert resolve("jsbsim:" + name) == (name, path)
+    for bad in ("nope", "", "..", "../f16", "f16/f16"):
+        with pytest.raises(JSBSimError, match="unknown JSBSim model") as e:
+            resolve("jsbsim:" + bad)
+        assert "\n" not in str(e.value) and "f16" in str(e.value)

@@ -51,10 +51,17 @@ def shipped_models() -> dict[str, Path]:
     if root is None:
         return out
     for d in sorted((root / "aircraft").iterdir()):
-        f = d / f"{d.name}.xml"
-        if f.is_file() and b"<fdm_config" in f.read_bytes()[:4000]:
+        f = shipped_model(d.name, root)
+        if f is not None:
             out[d.name] = f
     return out
+
+
+def shipped_model(name: str, root: Path | None = None) -> Path | None:
+    """The XML path of the installed jsbsim package's model ``name``, None if it has none."""
+    root = package_root() if root is None else root
+    f = None if root is None else root / "aircraft" / name / f"{name}.xml"
+    return f if f is not None and f.is_file() and b"<fdm_config" in f.read_bytes()[:4000] else None
 
 
 def resolve(spec: str) -> tuple[str, Path]:
@@ -65,10 +72,11 @@ def resolve(spec: str) -> tuple[str, Path]:
         if not p.is_file():
             raise JSBSimError(f"JSBSim model file {rest} not found")
         return p.stem, p
-    models = shipped_models()
-    if rest not in models:
+    f = shipped_model(rest) if rest and "/" not in rest and "\\" not in rest and rest not in (".", "..") else None
+    if f is None:   # only then the whole list (reading every model's file), for the message
+        models = shipped_models()
         raise JSBSimError(f"unknown JSBSim model {rest!r}; shipped: {', '.join(models) or 'none (jsbsim not installed)'}")
-    return rest, models[rest]
+    return rest, f
 
 
 class JSBSimBuildup:
