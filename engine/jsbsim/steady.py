@@ -156,10 +156,9 @@ class PropUnit:
         # the points whose balance has the same inputs (a Jacobian's rows perturbing a surface, or
         # a rate the propeller does not see) are solved once: same inputs, same steady state
         cols = [vel, rho, a, throttle] + ([gov] if governed else []) + power.inputs()
-        first, inverse = _distinct(np.stack([np.broadcast_to(c, (n,)) for c in cols], axis=1))
-        m = first.size
-        g = prop.gear_ratio
-        keys = np.stack([np.broadcast_to(c, (n,)) for c in cols], axis=1)[first]
+        keys = np.stack([np.broadcast_to(c, (n,)) for c in cols], axis=1)
+        first, inverse = _distinct(keys)
+        keys, m, g = keys[first], first.size, prop.gear_ratio
         seed_rpm, seed_pitch = self._seeds(keys)
 
         def balance(rpm, pitch, rows=None):
@@ -207,20 +206,25 @@ class PropUnit:
 
     def _seeds(self, keys):
         """(propeller speed, blade angle) at the nearest of the last solves' inputs to each row of
-        ``keys`` (distances in units of each input's spread), NaN where there is none.  Newton
+        ``keys`` (Euclidean, in units of each input's spread), NaN where there is none.  Newton
         evaluates a point again a step away, its Jacobian's rows a perturbation away: their
         seeds are within ~1e-6 of the root where the solver's grid cells are 13 % wide."""
         memo = self._memo
         none = np.full(keys.shape[0], np.nan)
         if memo is None or memo[0].shape[1] != keys.shape[1] or memo[0].shape[0] == 0:
             return none, none
-        from scipy.spatial import cKDTree
-
         old, rpm, pitch = memo
         fine = np.flatnonzero(np.all(np.isfinite(keys), axis=1))
-        scale = np.ptp(np.concatenate([old, keys[fine]]), axis=0)
+        both = np.concatenate([old, keys[fine]])
+        low, scale = both.min(axis=0), np.ptp(both, axis=0)
         scale[scale == 0] = 1.0
-        _, j = cKDTree(old / scale).query(keys[fine] / scale)
+        X, Y = (keys[fine] - low) / scale, (old - low) / scale   # in [0, 1]: |y|^2 - 2 x.y keeps its digits
+        yy = np.einsum("ij,ij->i", Y, Y)
+        j = np.empty(fine.size, dtype=int)
+        step = max(1, (1 << 20) // max(1, Y.shape[0]))   # |x - y|^2 of at most 2^20 pairs at a time
+        for k in range(0, fine.size, step):
+            x = X[k:k + step]
+            j[k:k + step] = np.argmin(yy[None, :] - 2.0 * (x @ Y.T), axis=1)   # |x|^2 is the same along a row
         out_rpm, out_pitch = none.copy(), none.copy()
         out_rpm[fine], out_pitch[fine] = rpm[j], pitch[j]
         return out_rpm, out_pitch
