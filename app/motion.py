@@ -11,11 +11,11 @@ here into one RGBA image, ``layer_image``, and sent as an image node (two triang
 The script ``MOTION_JS`` (sent once per tab by ``canvas.configure``) compares the camera of each
 frame with the previous frame's: in a frame whose camera moved (in it or less than
 ``MOTION_HOLD_MS`` before), it shows a layer's image (once its texture has loaded), hides that
-layer's nodes ``/aeset/L<k>/...``, draws at ``MOTION_PIXELS`` of the pixel ratio and a stack's
-translucent surfaces in one pass; in any other frame it leaves every node as the server set it,
-so the frame at rest is the full scene, drawn exactly as without the images.  A moving frame
-asks for one more frame ``MOTION_HOLD_MS`` later, which is the rest frame once the camera has
-stopped.  The frame, ticks, labels, curves, surfaces, pick ring and line stay as they are.
+layer's nodes ``/aeset/L<k>/...``, draws at ``MOTION_PIXELS`` of the pixel ratio (a stack at
+``MOTION_PIXELS_STACK``) and a stack's translucent surfaces in one pass; in any other frame it
+leaves every node as the server set it, so the frame at rest is the full scene, drawn exactly
+as without the images.  A moving frame asks for one more frame ``MOTION_HOLD_MS`` later, which
+is the rest frame once the camera has stopped.  The frame, ticks, labels, curves, surfaces, pick ring and line stay as they are.
 
 The script also fixes the canvas's pixel ratio at the device's (viser's dev setting
 ``fixedDpr``): viser otherwise lowers it after a few slow frames and keeps it lowered, so a
@@ -46,9 +46,11 @@ BELOW = 0.03  # the image lies this far under its layer (under the dots at -0.02
 # A frame is a moving frame if the camera changed in it or less than MOTION_HOLD_MS before
 # (a drag's frames do not all see a new camera).  In a moving frame a stack's translucent
 # surfaces are drawn in one pass (three.js draws a translucent double-sided mesh twice, back
-# faces then front faces: the order shows less while moving).  A shown image is drawn opaque (its uncovered pixels discarded: one pass, no blending), and a
+# faces then front faces: the order shows less while moving).  A shown image is drawn opaque
+# (its uncovered pixels discarded: one pass, no blending), and a
 # moving frame is drawn at MOTION_PIXELS of the rest frame's pixel ratio (fewer pixels to shade)
 MOTION_PIXELS = 0.5
+MOTION_PIXELS_STACK = 0.35  # a stack: its layers' images and surfaces overlap, each pixel is shaded several times
 MOTION_HOLD_MS = 150  # a frame within this long of the camera's last change is a moving frame
 MOTION_JS = """(function motion(n) {
   const m = window.__viserMutable;
@@ -58,7 +60,7 @@ MOTION_JS = """(function motion(n) {
   const tp = window.__viserTestpoints, dev = tp && tp.devSettings;
   if (dev && dev.get().fixedDpr == null) dev.set({fixedDpr: window.devicePixelRatio || 1});
   const rest = () => (dev && dev.get().fixedDpr) || window.devicePixelRatio || 1;
-  const PREFIX = "%s", REST = /^\\/aeset\\/L(\\d+)\\//, SHARE = %r, HOLD = %r, SURFACES = "/aeset/surfaces/";
+  const PREFIX = "%s", REST = /^\\/aeset\\/L(\\d+)\\//, SHARE = %r, SHARE_STACK = %r, HOLD = %r, SURFACES = "/aeset/surfaces/";
   let last = null, movedAt = -1e9, timer = null;
   const quad = (obj) => { let q = null; obj.traverse((o) => { if (o.material && o.material.map) q = o; }); return q; };
   const prev = m.scene.onBeforeRender;
@@ -91,7 +93,7 @@ MOTION_JS = """(function motion(n) {
       if (!name.startsWith(SURFACES) || !m.nodeRefFromName[name]) continue;
       m.nodeRefFromName[name].traverse((o) => { if (o.material) o.material.forceSinglePass = shown.size > 0; });
     }
-    const ratio = shown.size ? rest() * SHARE : rest();
+    const ratio = shown.size ? rest() * (shown.size > 1 ? SHARE_STACK : SHARE) : rest();
     if (renderer.getPixelRatio() !== ratio) renderer.setPixelRatio(ratio);
     if (!shown.size) return;
     for (const name in m.nodeRefFromName) {
@@ -99,7 +101,7 @@ MOTION_JS = """(function motion(n) {
       if (k && obj && shown.has(k[1])) obj.visible = false;
     }
   };
-})(0);""" % (PREFIX, MOTION_PIXELS, MOTION_HOLD_MS)
+})(0);""" % (PREFIX, MOTION_PIXELS, MOTION_PIXELS_STACK, MOTION_HOLD_MS)
 
 
 def cell_pixels(shape: tuple[int, ...]) -> int:
