@@ -21,6 +21,7 @@ GRID = 28
 ITERATIONS = 60
 MEMO = 3           # solves whose steady states seed the next (a Newton step's batch and those between)
 SEED_PAIR = 1e-7   # the seed's pair: seed (1 -+ SEED_PAIR)
+SEED_WINDOW = 8    # the seeds' candidates each side along a projection of the inputs
 PAIR = 0.2   # tau's factor (the error a secant step leaves, relative to its change squared)
 
 
@@ -218,13 +219,14 @@ class PropUnit:
         both = np.concatenate([old, keys[fine]])
         low, scale = both.min(axis=0), np.ptp(both, axis=0)
         scale[scale == 0] = 1.0
-        X, Y = (keys[fine] - low) / scale, (old - low) / scale   # in [0, 1]: |y|^2 - 2 x.y keeps its digits
-        yy = np.einsum("ij,ij->i", Y, Y)
-        j = np.empty(fine.size, dtype=int)
-        step = max(1, (1 << 20) // max(1, Y.shape[0]))   # |x - y|^2 of at most 2^20 pairs at a time
-        for k in range(0, fine.size, step):
-            x = X[k:k + step]
-            j[k:k + step] = np.argmin(yy[None, :] - 2.0 * (x @ Y.T), axis=1)   # |x|^2 is the same along a row
+        X, Y = (keys[fine] - low) / scale, (old - low) / scale
+        # candidates: the memo's rows nearest along one projection (rows a small step apart are
+        # near along it too), SEED_WINDOW each side; of those the nearest in all inputs
+        w = 1.0 + np.arange(X.shape[1]) / np.pi
+        order = np.argsort(Y @ w, kind="stable")
+        at = np.searchsorted((Y @ w)[order], X @ w)
+        cand = order[np.clip(at[:, None] + np.arange(-SEED_WINDOW, SEED_WINDOW)[None, :], 0, len(order) - 1)]
+        j = cand[np.arange(fine.size), np.argmin(((Y[cand] - X[:, None, :]) ** 2).sum(axis=2), axis=1)]
         out_rpm, out_pitch = none.copy(), none.copy()
         out_rpm[fine], out_pitch[fine] = rpm[j], pitch[j]
         return out_rpm, out_pitch
