@@ -323,6 +323,9 @@ class SpeedCurve:
 
 
 def _distinct(rows: np.ndarray):
-    """(index of each distinct row's first occurrence, index of each row's distinct row)."""
-    _, first, inverse = np.unique(rows, axis=0, return_index=True, return_inverse=True)
+    """(index of each distinct row's first occurrence, index of each row's distinct row): rows
+    equal in their bytes (a -0.0 stays apart from 0.0: solved twice, to the same value)."""
+    rows = np.ascontiguousarray(rows)
+    raw = rows.view(np.dtype((np.void, rows.dtype.itemsize * rows.shape[1]))).ravel()
+    _, first, inverse = np.unique(raw, return_index=True, return_inverse=True)
     return first, inverse.ravel()
