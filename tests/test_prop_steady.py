@@ -24,6 +24,16 @@ class Counted:
         return self.g(np.asarray(x, dtype=float), np.asarray(rows))
 
 
+def c172p_at_random_states(seed: int, n: int = 200):
+    """The set-up of the tests at random c172p states: the aircraft, its engine unit, a random
+    generator seeded with ``seed``, the flight condition they share and ``n`` zeros."""
+    from aeset.engine import FlightCondition, load_aircraft
+
+    ac = load_aircraft("jsbsim:c172p")
+    return (ac, ac.model.m.engines[0].engine, np.random.default_rng(seed),
+            FlightCondition.from_speed(1500.0, 50.0, "jsbsim"), np.zeros(n))
+
+
 def spy_on_solver(monkeypatch) -> list:
     """Every solve_bracketed call from now on: (f, lo, hi, roots, Counted) appended to the list."""
     seen, solve = [], steady.solve_bracketed
@@ -89,14 +99,8 @@ def test_c172p_balance_every_point_at_brentqs_root_in_seven_calls(monkeypatch):
     propeller speed is the root brentq finds in the grid cell the solver chose, to 1e-12, and
     the batch needed at most six paired steps after the grid (the old Illinois iterations
     took up to 35 on ~8 % of a section's points)."""
-    from aeset.engine import FlightCondition, load_aircraft
-
-    ac = load_aircraft("jsbsim:c172p")
-    unit = ac.model.m.engines[0].engine
-    rng = np.random.default_rng(3)
-    n = 200
-    fc = FlightCondition.from_speed(1500.0, 50.0, "jsbsim")
-    z = np.zeros(n)
+    ac, unit, rng, fc, z = c172p_at_random_states(3)
+    n = len(z)
     u = {"elevator": z, "aileron": z, "rudder": z, "throttle": rng.uniform(0.0, 1.0, n)}
     env, _ = ac.model.env_for(rng.uniform(-0.05, 0.25, n), z, *rng.uniform(-0.3, 0.3, (3, n)),
                               rng.uniform(20.0, 75.0, n), u, fc, 0.0)
@@ -164,15 +168,10 @@ def test_seeds_from_the_last_solves_give_the_same_root_in_fewer_calls(monkeypatc
     """The c172p at 200 random states solved cold, then again a Jacobian's step away (seeded by
     the memo of the first solve): the same roots as a cold solve to 1e-13, in at most 3 calls;
     a seed in another grid cell than the root's changes nothing (the grid's cell decides)."""
-    from aeset.engine import FlightCondition, load_aircraft
     from aeset.engine.jsbsim.steady import PropUnit
 
-    ac = load_aircraft("jsbsim:c172p")
-    unit = ac.model.m.engines[0].engine
-    rng = np.random.default_rng(5)
-    n = 200
-    fc = FlightCondition.from_speed(1500.0, 50.0, "jsbsim")
-    z = np.zeros(n)
+    ac, unit, rng, fc, z = c172p_at_random_states(5)
+    n = len(z)
     thr, alpha, V = rng.uniform(0.0, 1.0, n), rng.uniform(-0.05, 0.25, n), rng.uniform(20.0, 75.0, n)
 
     def rpm(dV=0.0):
