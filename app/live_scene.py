@@ -68,7 +68,7 @@ def update_in_place(view, section, title: str | None) -> bool:
             if title is not None:
                 view.title.text = title
             view.title.visible = title is not None
-    view.apply_options(view.options)
+    view.apply_options(view.options, motion_images=title is not None)
     return True
 
 

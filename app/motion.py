@@ -202,8 +202,7 @@ def layer_image(lay: scene.Layout, marks, ppc: int) -> np.ndarray:
 
 def shown_layers(lay: scene.Layout, o) -> list[int]:
     """The layers ``View.apply_options`` shows with options ``o``."""
-    return [k for k in range(lay.layers)
-            if (o.layers_visible[k] if k < len(o.layers_visible) else True) and not (o.only_layer and k != o.layer)]
+    return [k for k in range(lay.layers) if o.shows_layer(k)]
 
 
 def refresh(view) -> None:

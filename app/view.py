@@ -55,6 +55,11 @@ class ViewOptions:
 
     faint: float = FAINT  # colour strength of a stack's layers other than the highlighted one
 
+    def shows_layer(self, k: int) -> bool:
+        """Layer ``k`` is shown: its checkbox on (layers without one are) and not hidden by Only layer."""
+        return (self.layers_visible[k] if k < len(self.layers_visible) else True) and \
+            not (self.only_layer and k != self.layer)
+
 
 class View:
     def __init__(self, client):
@@ -76,7 +81,6 @@ class View:
         self.motion: list = []  # per shown layer: its marks as one image, drawn while the camera moves
         self.motion_gen = 0  # counts the view's changes: an image painted for an older one is not sent
         self.motion_thread = None
-        self._motion_later = False  # a live drag: the images are made again at its last step
 
     # -- the section ---------------------------------------------------------------------
     def _clear(self) -> None:
@@ -172,11 +176,7 @@ class View:
         their new classes; the title set to ``title``, hidden while None; False if the grid differs
         (``live_scene.update_in_place``).  During a drag (``title`` None) the motion images are
         removed, not made again: the step's last frame (with its title) makes them."""
-        self._motion_later = title is None
-        try:
-            return live_scene.update_in_place(self, section, title)
-        finally:
-            self._motion_later = False
+        return live_scene.update_in_place(self, section, title)
 
     def _levels(self, variable: str) -> list:
         """The markers coloured by a level variable (one disc mesh per level and layer), built once."""
@@ -218,7 +218,7 @@ class View:
         return sc.add_mesh_simple(name, verts, faces, color=scene_mesh_color(m.color), material=canvas.MATERIAL,
                                   side="double", flat_shading=True, cast_shadow=False, receive_shadow=False)
 
-    def apply_options(self, options: ViewOptions) -> None:
+    def apply_options(self, options: ViewOptions, *, motion_images: bool = True) -> None:
         """Checkbox and layer choices: visibility and opacity of the existing handles."""
         self.options = options
         n = len(self.layers)
@@ -227,12 +227,10 @@ class View:
             self._levels(options.colouring)
         for var, hs in self.level_handles.items():
             for k, h in hs:
-                shown = (options.layers_visible[k] if k < len(options.layers_visible) else True) and \
-                    not (options.only_layer and k != options.layer)
+                shown = options.shows_layer(k)
                 h.visible = shown and var == options.colouring and not (n > 1 and k != options.layer)
         for k, d in enumerate(self.layers):
-            shown = (options.layers_visible[k] if k < len(options.layers_visible) else True) and \
-                    not (options.only_layer and k != options.layer)
+            shown = options.shows_layer(k)
             faint = n > 1 and k != options.layer
             for h in d["classes"]:
                 h.visible = shown and by_class and not faint
@@ -250,10 +248,10 @@ class View:
             h.visible = self._line_layer_shown()
         for h in self.boundaries:
             h.visible = options.curves
-        if self._motion_later:
-            motion.clear(self)
-        else:
+        if motion_images:
             motion.refresh(self)
+        else:  # a live drag's step: its last step (with a title) makes the images again
+            motion.clear(self)
 
     def refill_faint(self, k: int, force: bool = False) -> None:
         """Layer ``k``'s faint dots for the shown section, colouring and Faint strength (sent only
@@ -340,7 +338,7 @@ class View:
         k, o = getattr(self, "_line_layer", None), self.options
         if k is None:
             return False
-        return (o.layers_visible[k] if k < len(o.layers_visible) else True) and not (o.only_layer and k != o.layer)
+        return o.shows_layer(k)
 
     def show_line(self, line: Section | None) -> bool:
         """The line's points over the section (black dots joined where consecutive points are
