@@ -177,10 +177,15 @@ class PropUnit:
                               np.tile(np.arange(m), 2))
             at_stop_lo = at_stop[:m] <= 0   # cannot hold gov even at fine pitch
             at_stop_hi = at_stop[m:] >= 0   # over-speeds even at coarse pitch
-            pitch = self._pitch(balance, gov_m, m, seed_pitch)
-            pitch = np.where(at_stop_lo, prop.min_pitch, np.where(at_stop_hi, prop.max_pitch, pitch))
-            free = at_stop_lo | at_stop_hi
-            rpm = np.where(free, self._rpm(balance, pitch, lo, hi, seed_rpm), gov_m)
+            free = at_stop_lo | at_stop_hi   # at a pitch stop: the speed is free, else it is gov
+            pitch = np.where(at_stop_lo, prop.min_pitch, prop.max_pitch)
+            held = np.flatnonzero(~free)     # only the points whose result is kept are solved
+            if held.size:
+                pitch[held] = self._pitch(balance, gov_m, held, seed_pitch)
+            rpm = gov_m.copy()
+            spin = np.flatnonzero(free)
+            if spin.size:
+                rpm[spin] = self._rpm(balance, pitch, lo, hi, seed_rpm, spin)
         else:
             rpm = self._rpm(balance, pitch, lo, hi, seed_rpm)
         fine = np.all(np.isfinite(keys), axis=1) & np.isfinite(rpm) & np.isfinite(pitch)
@@ -231,17 +236,22 @@ class PropUnit:
         out_rpm[fine], out_pitch[fine] = rpm[j], pitch[j]
         return out_rpm, out_pitch
 
-    def _rpm(self, balance, pitch, lo, hi, seed=None):
-        return solve_bracketed(lambda x, rows: balance(x, pitch[rows], rows), lo, hi, seed=seed)
+    def _rpm(self, balance, pitch, lo, hi, seed=None, pts=None):
+        """Propeller speeds of the distinct points ``pts`` (all if None) at blade angles ``pitch``."""
+        if pts is None:
+            return solve_bracketed(lambda x, rows: balance(x, pitch[rows], rows), lo, hi, seed=seed)
+        return solve_bracketed(lambda x, rows: balance(x, pitch[pts[rows]], pts[rows]), lo[pts], hi[pts],
+                               seed=None if seed is None else seed[pts])
 
-    def _pitch(self, balance, gov, n, seed=None):
-        """Blade angle holding the governed speed (power absorbed rises with the angle)."""
+    def _pitch(self, balance, gov, pts, seed=None):
+        """Blade angles holding the governed speeds ``gov`` of the distinct points ``pts`` (power
+        absorbed rises with the angle)."""
         p = self.prop
-        lo = np.full(n, p.min_pitch)
-        hi = np.full(n, p.max_pitch)
+        lo = np.full(pts.size, p.min_pitch)
+        hi = np.full(pts.size, p.max_pitch)
         shift = 1.0 - p.min_pitch   # the solver's grid is geometric: work on angle + shift > 0
-        return solve_bracketed(lambda x, rows: balance(gov[rows], x - shift, rows),
-                               lo + shift, hi + shift, seed=None if seed is None else seed + shift) - shift
+        return solve_bracketed(lambda x, rows: balance(gov[pts[rows]], x - shift, pts[rows]),
+                               lo + shift, hi + shift, seed=None if seed is None else seed[pts] + shift) - shift
 
     def quantity(self, env, what, throttle, cg_in):
         s = self.steady(env, throttle, cg_in)
