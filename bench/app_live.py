@@ -53,7 +53,9 @@ RECORDER = r"""() => {
   // each render of the scene (three.js calls the scene's onBeforeRender in every render)
   rec.renders = [];
   const hookScene = () => { const sc = window.__viserMutable && window.__viserMutable.scene;
-    if (sc) sc.onBeforeRender = () => rec.renders.push(performance.now()); else setTimeout(hookScene, 100); };
+    if (!sc) { setTimeout(hookScene, 100); return; }
+    const prev = sc.onBeforeRender;   // chained: the page's own hook (app/motion.py) keeps running
+    sc.onBeforeRender = function () { rec.renders.push(performance.now()); if (typeof prev === "function") return prev.apply(this, arguments); }; };
   hookScene();
   const post = Worker.prototype.postMessage;
   Worker.prototype.postMessage = function (...a) { rec.posts.push(performance.now()); return post.apply(this, a); };
