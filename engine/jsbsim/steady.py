@@ -228,8 +228,9 @@ class PropUnit:
         # candidates: the memo's rows nearest along one projection (rows a small step apart are
         # near along it too), SEED_WINDOW each side; of those the nearest in all inputs
         w = 1.0 + np.arange(X.shape[1]) / np.pi
-        order = np.argsort(Y @ w, kind="stable")
-        at = np.searchsorted((Y @ w)[order], X @ w)
+        proj = Y @ w
+        order = np.argsort(proj, kind="stable")
+        at = np.searchsorted(proj[order], X @ w)
         cand = order[np.clip(at[:, None] + np.arange(-SEED_WINDOW, SEED_WINDOW)[None, :], 0, len(order) - 1)]
         j = cand[np.arange(fine.size), np.argmin(((Y[cand] - X[:, None, :]) ** 2).sum(axis=2), axis=1)]
         out_rpm, out_pitch = none.copy(), none.copy()
