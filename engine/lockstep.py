@@ -2,8 +2,9 @@
 
 A model evaluation has a fixed cost (Python and numpy calls, a few ms for a JSBSim aircraft)
 besides its cost per row, so many small evaluations cost more than one large one.  Solves that do
-not depend on each other (a section's start point and its coarse multi-start; the flood's batches
-started at different times, ``engine/flood.py``) are each an ``engine/newton.Newton``; a
+not depend on each other (a section's start point and its coarse multi-start,
+``flood.solve_together``; the flood's own batches call ``Grid.solve`` one after the other) are each
+an ``engine/newton.Newton``; a
 ``Lockstep`` takes, per round, one model call per trim problem: the residuals and Jacobians of
 the iterating points of all its solves, and with them the final residuals of the solves that
 stopped iterating in the round before (``TrimProblem.residual_jacobian``'s extra rows).  Every row is evaluated as it would be alone (the evaluation is
