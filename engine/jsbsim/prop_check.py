@@ -129,11 +129,9 @@ def compare_governed_trim(ac, h_m: float, vt_mps: float) -> dict:
     from . import oracle
 
     path = ac.path
-    if str(path) not in oracle._TRIM_FDMS:
-        oracle._TRIM_FDMS[str(path)] = oracle.new_fdm(path)
-    fdm = oracle._TRIM_FDMS[str(path)]
     h_ft = h_m / FT
-    fdm["ic/h-sl-ft"], fdm["ic/vt-fps"], fdm["ic/lat-geod-deg"], fdm["ic/psi-true-deg"] = h_ft, vt_mps / FT, 0.0, 0.0
+    gear = 1.0 if ac.model.m.gear_down else 0.0
+    fdm = oracle.trim_fdm(path, h_ft, vt_mps / FT, gear)   # the one JSBSim level_trim below trims
     try:
         fdm.run_ic()
     except Exception:   # noqa: BLE001 - JSBSim cannot run the model (fokker50: a property it lacks)
@@ -152,7 +150,7 @@ def compare_governed_trim(ac, h_m: float, vt_mps: float) -> dict:
     sfx = [f"[{e.index}]" if e.index else "" for e in m.engines]
     blades = [float(np.ravel(env.get(f"propulsion/engine{s}/blade-angle"))[0]) for s in sfx]
     lever = mixture_lever(m, env)
-    j = oracle.level_trim(path, h_ft, vt_mps / FT, 1.0 if m.gear_down else 0.0, lever, blades)
+    j = oracle.level_trim(path, h_ft, vt_mps / FT, gear, lever, blades)
     out["jsbsim"] = j
     if j is None:
         return out
