@@ -50,8 +50,12 @@ def as_class(obj, cls):
     return out
 
 
-def old_unit(rev: str, unit):
-    mods = {k: old_module(rev, k) for k in ("steady", "propeller", "piston", "turboprop")}
+def old_modules(rev: str) -> dict:
+    """The baseline's propeller modules, loaded once for every engine of the aircraft."""
+    return {k: old_module(rev, k) for k in ("steady", "propeller", "piston", "turboprop")}
+
+
+def old_unit(mods: dict, unit):
     eng_cls = {"piston": mods["piston"].Piston, "turboprop": mods["turboprop"].TurboProp}[unit.kind]
     return mods["steady"].PropUnit(as_class(unit.engine, eng_cls), as_class(unit.prop, mods["propeller"].Propeller), unit.index)
 
@@ -67,7 +71,8 @@ def main():
     spec = dataclasses.replace(spec, axes=tuple(dataclasses.replace(a, count=args.n) for a in spec.axes))
     engines = load_aircraft(spec.aircraft).model.m.engines
     units = {"new": [e.engine for e in engines]}
-    units["old"] = [old_unit(args.base, u) for u in units["new"]]
+    mods = old_modules(args.base)
+    units["old"] = [old_unit(mods, u) for u in units["new"]]
     assert all(isinstance(u, PropUnit) for u in units["new"]), "not a propeller aircraft"
     calls = {"old": 0, "new": 0}
     which = ["new"]
