@@ -20,6 +20,7 @@ from aeset.engine.simulate import ControlInput, Perturbation
 from aeset.engine.units import DEG, display_value
 
 from .assets import style_tag
+from .figures import white
 from .style import HQ_COLORS, MODE_COLORS, rgb
 
 
@@ -113,7 +114,7 @@ def simulation_figure(sim, *, subtitle: str = "") -> go.Figure:
               ("rates (deg/s)", ["p", "q", "r"])]
     if "V" in sim.states:
         groups.append(("V (m/s)", ["V"]))
-    fig = make_subplots(rows=len(groups) + 1, cols=1, shared_xaxes=True, vertical_spacing=0.04)
+    fig = white(make_subplots(rows=len(groups) + 1, cols=1, shared_xaxes=True, vertical_spacing=0.04))
     for row, (title, names) in enumerate(groups, start=1):
         for s in names:
             y = display_value(s, 1.0)[0] * sim.state(s)
@@ -131,7 +132,7 @@ def simulation_figure(sim, *, subtitle: str = "") -> go.Figure:
     if sim.departed[0]:
         head += f" (departed: {sim.departure_variable[0]} at {sim.departure_time[0]:.1f} s)"
     title = head + (f"<br><span style='font-size:10px;color:#666'>{html.escape(subtitle)}</span>" if subtitle else "")
-    fig.update_layout(template="plotly_white", title=dict(text=title, x=0.02, font=dict(size=12)),
+    fig.update_layout(title=dict(text=title, x=0.02, font=dict(size=12)),
                       margin=dict(l=50, r=10, t=56, b=40), font=dict(size=10), height=520,
                       legend=dict(orientation="h", y=-0.12, font=dict(size=9)))
     return fig

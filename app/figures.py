@@ -9,6 +9,7 @@ import html
 
 import numpy as np
 import plotly.graph_objects as go
+import plotly.io as pio
 
 from aeset.engine.section import Section
 from aeset.engine.stability import StabilityClass, mode_table
@@ -22,7 +23,24 @@ from .reasons import alternates_html
 from .scene import axis_title
 from .style import CLASS_STYLE, UNATTAINABLE, rgb
 
-_LAYOUT = dict(template="plotly_white", margin=dict(l=50, r=10, t=40, b=40), font=dict(size=11))
+_LAYOUT = dict(margin=dict(l=50, r=10, t=40, b=40), font=dict(size=11))
+
+
+def white(fig: go.Figure) -> go.Figure:
+    """``fig`` drawn in plotly's ``plotly_white`` template.
+
+    ``update_layout(template="plotly_white")`` validates the template's hundreds of properties
+    again for every figure: 65-135 ms a figure on this machine, more than the rest of a clicked
+    point's spectrum.  The template is plotly's own and valid, so it is set the way plotly sets
+    its default template, without that pass; the figure's JSON is the same
+    (``tests/test_figures.py``)."""
+    lay = fig.layout
+    was, lay._validate = lay._validate, False
+    try:
+        lay.template = pio.templates["plotly_white"]
+    finally:
+        lay._validate = was
+    return fig
 
 
 _rgb = rgb
@@ -90,7 +108,7 @@ def spectrum_figure(eigenvalues, *, title: str = "Eigenvalues", subtitle: str = 
     hover text gives each mode's natural frequency and damping ratio.  ``subtitle`` names
     what it was made for (aircraft, condition, point)."""
     ev, hover, colours, xr, span = spectrum_parts(eigenvalues)
-    fig = go.Figure()
+    fig = white(go.Figure())
     fig.add_trace(go.Scatter(x=ev.real, y=ev.imag, mode="markers", name="eigenvalues", hovertext=hover,
                              hoverinfo="text",
                              marker=dict(symbol="x", size=11, line=dict(width=2),
@@ -159,7 +177,7 @@ def stability_map_figure(section: Section, layer: int = 0, *, legend: bool = Tru
         cls, st = cls[:, :, layer], st[:, :, layer]
     X = _disp(ax0.name, ax0.values)
     Y = _disp(ax1.name, ax1.values)
-    fig = go.Figure()
+    fig = white(go.Figure())
     for c in StabilityClass.classes():
         key = c.key
         i, j = np.nonzero(cls == c)

@@ -18,7 +18,7 @@ from aeset.engine.status import Status
 from aeset.engine.units import display_value
 
 from .branch import add_branch_events, add_branch_traces, add_stretch_legend
-from .figures import _LAYOUT, _disp, _title_lines, _titled
+from .figures import _LAYOUT, _disp, _title_lines, _titled, white
 from .scene import axis_title
 from .style import EVENT_STYLE, LIMIT_COLORS, rgb
 
@@ -59,7 +59,7 @@ def line_controls_figure(line: Section, *, subtitle: str = "") -> go.Figure:
     units = list(groups)
     rows = len(units)
     heights = [0.75, 0.25] if rows == 2 else None
-    fig = make_subplots(rows=rows, cols=1, shared_xaxes=True, vertical_spacing=0.06, row_heights=heights)
+    fig = white(make_subplots(rows=rows, cols=1, shared_xaxes=True, vertical_spacing=0.06, row_heights=heights))
     limits = control_limits(line)
     br = line.branch if line.branch is not None and len(line.branch.value) > 1 else None
     for r, unit in enumerate(units, start=1):
@@ -133,7 +133,7 @@ def eigen_locus_figure(line: Section, *, subtitle: str = "") -> go.Figure:
         ys = ev[att].imag.ravel()
         ps = np.repeat(s[att], n)
         stable = np.repeat(line["stability"][att] == StabilityClass.STABLE, n)
-    fig = go.Figure()
+    fig = white(go.Figure())
     fig.add_trace(go.Scatter(x=xs, y=ys, mode="markers", name="locus", showlegend=False,
                              marker=dict(size=4, color=ps, colorscale="Viridis", showscale=True,
                                          symbol=np.where(stable, "circle", "circle-open").tolist(),

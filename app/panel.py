@@ -228,7 +228,9 @@ def atlas_value_text(name: str, value) -> str:
 def _blank():
     import plotly.graph_objects as go
 
-    return go.Figure(layout=dict(template="plotly_white", height=10, margin=dict(l=0, r=0, t=0, b=0)))
+    from .figures import white
+
+    return white(go.Figure(layout=dict(height=10, margin=dict(l=0, r=0, t=0, b=0))))
 
 
 __all__ = ["COLOURINGS", "Panel", "CUSTOM", "NO_ATLAS", "user", "guarded", "esc", "FIELDS", "AXIS_LABELS"]

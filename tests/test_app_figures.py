@@ -272,3 +272,26 @@ def test_legend_counts_are_the_engine_analysis_counts(section):
         assert 0 < int(np.sum(att)) < att.size   # both kinds present: the counts are not vacuous
     # the layers differ, so a count that ignored the layer would fail above
     assert len({tuple(figures.class_counts(stack, k).values()) for k in range(3)}) > 1
+
+
+def test_every_figure_is_in_plotly_white_exactly_as_update_layout_would_set_it(section, line):
+    """figures.white sets the template without plotly's validation pass (60-130 ms a figure): the
+    JSON must be what ``update_layout(template="plotly_white")`` gives, for every builder."""
+    import json
+
+    import plotly.graph_objects as go
+    from aeset.app.depth import simulation_figure  # noqa: F401  (imports white from figures)
+    from aeset.app.panel import _blank
+
+    slow = go.Figure(layout=dict(template="plotly_white", height=10, margin=dict(l=0, r=0, t=0, b=0)))
+    assert json.loads(_blank().to_json()) == json.loads(slow.to_json())
+    want = json.loads(go.Figure(layout=dict(template="plotly_white")).to_json())["layout"]["template"]
+    assert want["layout"]["plot_bgcolor"] == "white"   # plotly_white, not the default "plotly"
+    ij = _unstable_point(section)
+    for fig in (figures.spectrum_figure(section["eigenvalues"][ij]), figures.stability_map_figure(section),
+                line_figures.line_controls_figure(line), line_figures.eigen_locus_figure(line)):
+        assert json.loads(fig.to_json())["layout"]["template"] == want
+    fig = figures.white(go.Figure())
+    fig.update_layout(title="t", margin=dict(l=1))   # validation is back on afterwards
+    with pytest.raises(ValueError):
+        fig.update_layout(margin=dict(nonsense=1))
