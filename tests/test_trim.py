@@ -377,9 +377,11 @@ def test_stability_class_agrees_with_nonlinear_simulation():
         sol = solve_ivp(f, (0.0, t_end), r.x + dx0, method="DOP853", rtol=1e-10, atol=1e-14)
         return sol
 
-    # alpha 11 deg, between table breakpoints: at a breakpoint the equations have a kink and A
+    # alpha between table breakpoints (every 5 deg): at a breakpoint the equations have a kink and A
     # (a central difference) is the mean of the two one-sided Jacobians (docs/conventions.md)
-    stable = trim(F16, COND, "reduced", {"alpha": 11 * DEG, "beta": 0.0, "omega_v": 130 * DEG})
+    # alpha 7 deg, not 11: there the slowest mode's real part is -0.019 1/s, so 6 time constants
+    # were 313 s of integration (49,000 model calls, 50-100 s of the suite); here it is -0.19 1/s
+    stable = trim(F16, COND, "reduced", {"alpha": 7 * DEG, "beta": 0.0, "omega_v": 130 * DEG})
     assert stable.stability_class == "stable"
     # over 6 time constants of the slowest mode the perturbation shrinks by e^-6 ~ 0.0025; allow
     # 0.05 for the non-normal transient (eigenvectors are not orthogonal)
