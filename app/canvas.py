@@ -15,6 +15,25 @@ background image, so ``configure`` hides that quad's material in the page (a few
 script sent once; viser runs a ``RunJavascriptMessage`` as given).  The page exposes the
 material as ``window.__viserMutable.backgroundMaterial``; without it (another viser) the
 script does nothing and the page draws as before.
+
+During a live drag (``app/live.py``) the page's time goes into frames: in software WebGL the
+main thread waits for each frame's software rasterising, and viser renders frames for 250 ms
+(its ``RENDER_SETTLE_MS``) after every scene message batch, about three frames per live step,
+while the slider's mouse moves wait.  ``LIVE_JS`` (sent once per tab by ``configure``) changes
+two things while the server says a drag is on (``live_frames``, sent with each drag step's
+scene messages; the exact step at the end says it is over):
+
+- one frame per step: a batch of scene messages is applied at once (viser's own
+  ``drainMessageQueue``, which it uses for a hidden tab) and one frame is drawn after React has
+  committed it, instead of the frame that applies it (still showing the old markers) and the
+  250 ms of frames after; if that frame still shows the scene as it was before the batch (its
+  geometry and visibility unchanged), one more, at most ``LIVE_TRIES`` frames;
+- a drag step's frame is drawn at ``motion.MOTION_PIXELS`` of the pixel ratio (the motion
+  script sets the ratio: ``app/motion.py``).
+
+The exact section's frames are drawn as any other (viser's settle window, the full pixel
+ratio).  A drag whose end never comes (a failed step) is over ``LIVE_HOLD_MS`` after its last
+step.  ``window.__aesetLive.enabled = false`` turns it off (the bench's baseline).
 """
 from __future__ import annotations
 
@@ -47,6 +66,83 @@ HIDE_BACKGROUND_JS = """(function hide(n) {
 })(0);"""
 
 
+RENDER_SETTLE_MS = 250  # viser 1.1.1's (client/src/App.tsx): LIVE_JS asks for one frame by shifting the clock it reads
+LIVE_TRIES = 3
+LIVE_HOLD_MS = 2000
+LIVE_JS = """(function live(n) {
+  const m = window.__viserMutable;
+  if (!m || !m.scene || !m.messageQueue) { if (n < 300) setTimeout(() => live(n + 1), 100); return; }
+  if (window.__aesetLive) return;
+  const st = window.__aesetLive = {enabled: true, dragging: false, steps: 0, applied: 0, frames: 0, retries: 0, shown: 0, unshown: 0};
+  const SETTLE = %r, TRIES = %r, HOLD = %r, clock = performance.now.bind(performance);
+  let orig = null, before = null, tries = 0, draining = false, timer = null;
+  // one frame: viser's requestRender with its settle window made 0 ms long
+  const one = () => { performance.now = () => clock() - SETTLE; try { orig(); } finally { performance.now = clock; } };
+  const ids = new WeakMap();
+  let nid = 0;
+  const idOf = (a) => { let i = ids.get(a); if (i === undefined) ids.set(a, i = ++nid); return i; };
+  const signature = () => {  // the drawn scene's objects, visibility and vertex data (React's commit of a batch changes it)
+    let h = 0;
+    m.scene.traverse((o) => {
+      h = (h * 31 + 2 * o.id + (o.visible ? 1 : 0)) | 0;
+      const g = o.geometry;
+      if (!g) return;
+      for (const k in g.attributes) h = (h * 31 + idOf(g.attributes[k].array)) | 0;  // viser swaps in each update's arrays
+      if (g.index) h = (h * 31 + idOf(g.index.array)) | 0;
+    });
+    return h;
+  };
+  const ch = new MessageChannel();  // after React's own task (it schedules its commit from a microtask, then a MessageChannel task)
+  ch.port1.onmessage = () => { if (st.enabled && st.dragging) one(); else orig(); };
+  const later = () => queueMicrotask(() => ch.port2.postMessage(0));
+  const request = function () {
+    if (draining) return;  // requests of the messages being applied: the frame after the commit is asked for below
+    if (!st.enabled || !st.dragging) return orig.apply(this, arguments);
+    if (m.messageQueue.length && m.getRenderRequestState === "ready" && m.drainMessageQueue) {
+      before = signature(); tries = TRIES;
+      draining = true;
+      try { m.drainMessageQueue(); } finally { draining = false; }
+      st.applied++;
+      later();
+      return;
+    }
+    one();
+  };
+  const install = () => {
+    if (m.requestRender && !m.requestRender.__aesetLive) {
+      orig = m.requestRender; m.requestRender = request; request.__aesetLive = true;
+    }
+  };
+  st.step = (dragging) => {  // a drag step's scene messages say whether the drag goes on (sent by the server)
+    install();
+    clearTimeout(timer);
+    st.dragging = !!dragging;
+    if (st.dragging) {
+      st.steps++;
+      timer = setTimeout(() => { st.dragging = false; if (orig) orig(); }, HOLD);
+    }
+  };
+  const prev = m.scene.onBeforeRender;
+  m.scene.onBeforeRender = function (renderer, scene, camera) {
+    install();
+    if (st.enabled && st.dragging) st.frames++;
+    if (before !== null) {  // the frame after a drag step's batch: does it show the batch?
+      if (signature() !== before) { st.shown++; before = null; }
+      else if (--tries > 0) { st.retries++; one(); }  // React has not committed it yet: one more frame
+      else { st.unshown++; before = null; }  // (the next request or viser's 1 s heartbeat will)
+    }
+    if (typeof prev === "function") return prev.apply(this, arguments);
+  };
+})(0);""" % (RENDER_SETTLE_MS, LIVE_TRIES, LIVE_HOLD_MS)
+
+
+def live_frames(client, dragging: bool) -> None:
+    """Tell ``client``'s page whether a live drag goes on (``LIVE_JS``), in order with the scene
+    messages queued around it."""
+    client._websock_connection.queue_message(_messages.RunJavascriptMessage(
+        source=f"window.__aesetLive && window.__aesetLive.step({'true' if dragging else 'false'})"))
+
+
 def configure(client) -> None:
     """Lights of ``client``'s scene (one white ambient light) and the background quad hidden."""
     sc = client.scene
@@ -56,6 +152,7 @@ def configure(client) -> None:
     sc.add_light_ambient("/ambient", color=(255, 255, 255), intensity=SCENE_AMBIENT)
     client._websock_connection.queue_message(_messages.RunJavascriptMessage(source=HIDE_BACKGROUND_JS))
     client._websock_connection.queue_message(_messages.RunJavascriptMessage(source=motion.MOTION_JS))
+    client._websock_connection.queue_message(_messages.RunJavascriptMessage(source=LIVE_JS))
 
 
 CAMERA_VIEWS = ("reset", "top", "side")
@@ -104,4 +201,4 @@ def camera_for(lay: scene.Layout, width: float, height: float, fov: float, kind:
     return tuple(pos), tuple(look)
 
 
-__all__ = ["configure", "MATERIAL", "HIDE_BACKGROUND_JS", "camera_for", "CAMERA_VIEWS", "PANEL_PX"]
+__all__ = ["configure", "live_frames", "LIVE_JS", "MATERIAL", "HIDE_BACKGROUND_JS", "camera_for", "CAMERA_VIEWS", "PANEL_PX"]

@@ -57,6 +57,8 @@ def update_in_place(view, section, title: str | None) -> bool:
             h.remove()
     view.level_handles = {}
     with view.client.atomic():
+        view.dragging = title is None
+        canvas.live_frames(view.client, view.dragging)  # the page draws a drag's steps one frame each
         for k, d in enumerate(view.layers):
             refill_layer(view, d, section, k)
             d["faint_key"] = None  # a stack's faint dots are refilled by apply_options

@@ -93,7 +93,8 @@ MOTION_JS = """(function motion(n) {
       if (!name.startsWith(SURFACES) || !m.nodeRefFromName[name]) continue;
       m.nodeRefFromName[name].traverse((o) => { if (o.material) o.material.forceSinglePass = shown.size > 0; });
     }
-    const ratio = shown.size ? rest() * (shown.size > 1 ? SHARE_STACK : SHARE) : rest();
+    const live = window.__aesetLive, drag = !!(live && live.enabled && live.dragging);  // a live drag's frames (app/canvas.py)
+    const ratio = shown.size ? rest() * (shown.size > 1 ? SHARE_STACK : SHARE) : drag ? rest() * SHARE : rest();
     if (renderer.getPixelRatio() !== ratio) renderer.setPixelRatio(ratio);
     if (!shown.size) return;
     for (const name in m.nodeRefFromName) {

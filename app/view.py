@@ -81,6 +81,7 @@ class View:
         self.motion: list = []  # per shown layer: its marks as one image, drawn while the camera moves
         self.motion_gen = 0  # counts the view's changes: an image painted for an older one is not sent
         self.motion_thread = None
+        self.dragging = False  # the page was told a live drag is on (live_scene.update_in_place)
 
     # -- the section ---------------------------------------------------------------------
     def _clear(self) -> None:
@@ -102,6 +103,9 @@ class View:
     def show(self, section: Section | None, options: ViewOptions, title: str = "") -> None:
         """Build the nodes of ``section`` (None: an empty scene) with ``options``."""
         self._clear()
+        if self.dragging:  # another selection in the middle of a drag: its frames drawn as any
+            self.dragging = False
+            canvas.live_frames(self.client, False)
         self.section = section
         self.options = options
         if section is None:

@@ -21,7 +21,12 @@ average at the start and the end.  A median over the drags leaves out those with
 (a drag whose exact section never came) and says how many.  Aims (issue 18): >= 10
 updates/s, <= 150 ms release -> final frame.  The last line is JSON.
 
-    .venv/bin/python bench/app_live.py [--drags 4] [--steps 40] [--trace] [--idle]
+With ``--ways prev,now`` (the default) the drags take turns between the page's way of drawing
+them now (``app/canvas.py`` LIVE_JS: one frame per drag step, at half the pixel ratio) and that
+script turned off ('prev': viser's 250 ms of frames after each scene update), ``--drags`` each;
+it prints both ways' figures and their ratios, and renders per live update.
+
+    .venv/bin/python bench/app_live.py [--drags 4] [--steps 40] [--ways prev,now] [--trace] [--idle]
 """
 from __future__ import annotations
 
@@ -127,13 +132,38 @@ def record_requests(worker) -> list:
     return stamps
 
 
+def record_steps(session) -> dict:
+    """Wall and CPU (the worker thread's) ms of each live step the tab runs from now on, drag
+    steps and exact ones apart, and of drawing each (``_show_step``: the chain, the scene in place,
+    the panel)."""
+    out = {"drag": [], "exact": [], "draw": []}
+    step, show = session.live_worker._step, session._show_step
+
+    def timed(target, final):
+        t, c = time.perf_counter(), time.thread_time()
+        try:
+            return step(target, final)
+        finally:
+            out["exact" if final else "drag"].append((1e3 * (time.perf_counter() - t), 1e3 * (time.thread_time() - c)))
+
+    def drawn(*a, **k):
+        t, c = time.perf_counter(), time.thread_time()
+        try:
+            return show(*a, **k)
+        finally:
+            out["draw"].append((1e3 * (time.perf_counter() - t), 1e3 * (time.thread_time() - c)))
+
+    session.live_worker._step, session._show_step = timed, drawn
+    return out
+
+
 def pct(xs, q):
     xs = sorted(xs)
     return xs[min(len(xs) - 1, int(q * len(xs)))] if xs else float("nan")
 
 
 def analyse(rec, n_before):
-    """Per drag (the n-th mouse up after n_before): rate, latencies, release -> final."""
+    """Per drag (the n-th mouse up after n_before): rate, latencies, release -> final, renders."""
     out = []
     slider = rec["slider"]
     for d, (t_down, t_up) in enumerate(zip(rec["down"][n_before:], rec["up"][n_before:])):
@@ -155,17 +185,21 @@ def analyse(rec, n_before):
                     "latency_median_ms": statistics.median(lat) if lat else float("nan"),
                     "latency_p90_ms": pct(lat, 0.9), "final_value": final_value,
                     "release_to_final_ms": max(0.0, exact[0]["frame"] - t_up) if exact else float("nan"),
-                    "release_to_curves_ms": max(0.0, curves[0]["frame"] - t_up) if curves else float("nan")})
+                    "release_to_curves_ms": max(0.0, curves[0]["frame"] - t_up) if curves else float("nan"),
+                    "renders": sum(t_down <= t <= t_up for t in rec["renders"])})
     return out
 
 
-def page_time(rec, n_before, move_took) -> dict:
-    """Over the drags: the gaps between mouse moves and between messages to the websocket worker
-    as the page made them, the time Playwright's moves took, and the page's long tasks (ms)."""
+def page_time(rec, n_before, move_took, drags=None) -> dict:
+    """Over the drags (those numbered ``drags``, default all): the gaps between mouse moves and
+    between messages to the websocket worker as the page made them, the time Playwright's moves
+    took, and the page's long tasks (ms)."""
     gaps = {"moves": [], "posts": []}
     long_ms = busy = span = 0.0
     n_long = renders = 0
-    for t_down, t_up in zip(rec["down"][n_before:], rec["up"][n_before:]):
+    for d, (t_down, t_up) in enumerate(zip(rec["down"][n_before:], rec["up"][n_before:])):
+        if drags is not None and d not in drags:
+            continue
         renders += sum(t_down <= t <= t_up for t in rec["renders"])
         for k in gaps:
             ts = [t for t in rec[k] if t_down <= t <= t_up]
@@ -224,6 +258,10 @@ def main(argv=None) -> int:
                     help="an experiment: viser's 250 ms of frames after each scene update made this many ms")
     ap.add_argument("--trace", action="store_true", help="a DevTools trace of the drags: the page's main thread's time")
     ap.add_argument("--idle", action="store_true", help="the server computes nothing for the slider (the page's own pace)")
+    ap.add_argument("--ways", default="prev,now",
+                    help="the page's way of drawing a drag, drags taking turns: 'now' the explorer's (app/canvas.py "
+                         "LIVE_JS: one frame per step, at half the pixel ratio), 'prev' that script off (viser's "
+                         "250 ms of frames after each scene update, the full pixel ratio)")
     args = ap.parse_args(argv)
     errors = Errors()
     logging.getLogger("aeset.app").addHandler(errors)
@@ -239,13 +277,15 @@ def main(argv=None) -> int:
         tab.set_folder("Live", True)  # collapsed by default
         time.sleep(1.0)  # the folder's opening animation
         stamps = record_requests(s.live_worker)
+        step_ms = record_steps(s)
         h = s.live_panel.sliders[args.slider]
         uuid = h._impl.uuid
         page.locator(f"[id='{uuid}']").scroll_into_view_if_needed()
         page.evaluate("id => window.__watchThumb(id)", uuid)
         lo, hi = float(h.min), float(h.max)
         clicks_before = page.evaluate("() => window.__live.down.length")  # the folder's own click
-        ends = [lo + f * (hi - lo) for f in (0.5, 0.8, 0.2, 0.7, 0.3, 0.9)]
+        ends = [lo + f * (hi - lo) for f in (0.5, 0.8, 0.2, 0.7, 0.3, 0.9, 0.4, 0.75, 0.15, 0.6, 0.25, 0.85)]
+        ways = [w for w in args.ways.split(",") if w in ("prev", "now")] or ["now"]
         if args.idle:  # the page's own pace: slider messages reach the worker, which computes nothing
             s.live_worker._step = lambda target, final: None
         took = []
@@ -253,8 +293,11 @@ def main(argv=None) -> int:
             page.evaluate(SETTLE_JS, args.settle)
         if args.trace:
             st.browser.start_tracing(page=page, categories=TRACE_CATEGORIES)
-        for d in range(args.drags):
+        way_of = []  # per drag: its way
+        for d in range(args.drags * len(ways)):
             v0, v1 = ends[d % len(ends)], ends[(d + 1) % len(ends)]
+            way_of.append(ways[d % len(ways)])
+            page.evaluate("on => { if (window.__aesetLive) window.__aesetLive.enabled = on; }", way_of[-1] == "now")
             took += drag(page, uuid, lo, hi, v0, v1, args.steps, args.pause)
             s.live_wait(60)
             time.sleep(0.5)  # the last frames reach the page
@@ -264,7 +307,12 @@ def main(argv=None) -> int:
             print("no slider values recorded:", {k: len(v) for k, v in rec.items()}, "server steps", s.live_worker.steps,
                   "x_cg", s.live_values.get(args.slider), file=sys.stderr)
         rows = analyse(rec, clicks_before)
+        for r, w in zip(rows, way_of):
+            r["way"] = w
         pace = page_time(rec, clicks_before, took)
+        pace_of = {w: page_time(rec, clicks_before, took, {d for d, x in enumerate(way_of) if x == w}) for w in ways}
+        live_state = page.evaluate("() => window.__aesetLive ? Object.fromEntries(Object.entries(window.__aesetLive)"
+                                   ".filter(([k, v]) => typeof v === 'number')) : null")
         session_error = s.message if s.error else ""
         steps, finals = s.live_worker.steps, s.live_worker.finals
         tab.close()
@@ -274,16 +322,44 @@ def main(argv=None) -> int:
           f"{args.pause * 1e3:.0f} ms; load average {load:.2f} on {os.cpu_count()} cores")
     print(f"{time.strftime('%Y-%m-%d %H:%M:%S UTC', time.gmtime())}; load average now "
           f"{'%.2f %.2f %.2f' % os.getloadavg()}")
-    print("drag  seconds  updates  updates/s  latency_med_ms  latency_p90_ms  final_value release->final_ms"
-          "  release->curves_ms")
+    print("drag way  seconds  updates  updates/s  latency_med_ms  latency_p90_ms  final_value release->final_ms"
+          "  release->curves_ms  renders")
     for r in rows:
-        print(f"{r['drag']:4d} {r['seconds']:8.2f} {r['updates']:8d} {r['updates_per_s']:10.1f} "
+        print(f"{r['drag']:4d} {r['way']:>4} {r['seconds']:8.2f} {r['updates']:8d} {r['updates_per_s']:10.1f} "
               f"{r['latency_median_ms']:15.0f} {r['latency_p90_ms']:15.0f} {r['final_value']:11.4g} "
-              f"{r['release_to_final_ms']:18.0f} {r['release_to_curves_ms']:19.0f}")
-    rate = sum(r["updates"] for r in rows) / sum(r["seconds"] for r in rows)
-    rel, rel_curves, lat = (_median([r[k] for r in rows]) for k in
+              f"{r['release_to_final_ms']:18.0f} {r['release_to_curves_ms']:19.0f} {r['renders']:8d}")
+    by_way = {}
+    for w in ways:
+        rs = [r for r in rows if r["way"] == w]
+        if not rs:
+            continue
+        n_up = sum(r["updates"] for r in rs)
+        by_way[w] = {"updates_per_s": n_up / sum(r["seconds"] for r in rs),
+                     "release_to_final_ms": _median([r["release_to_final_ms"] for r in rs])[0],
+                     "renders_per_update": sum(r["renders"] for r in rs) / max(n_up, 1),
+                     "move_gap_ms": pace_of[w]["move_gap_ms_median"], "drags": len(rs)}
+        b = by_way[w]
+        print(f"way {w}: {b['drags']} drags, updates/s {b['updates_per_s']:.2f}, release -> final median "
+              f"{b['release_to_final_ms']:.0f} ms, {b['renders_per_update']:.2f} renders per live update, mouse moves "
+              f"{b['move_gap_ms']:.0f} ms apart")
+    if "prev" in by_way and "now" in by_way:
+        a, b = by_way["prev"], by_way["now"]
+        print(f"now vs prev: updates/s x {b['updates_per_s'] / a['updates_per_s']:.2f}, release -> final / "
+              f"{a['release_to_final_ms'] / b['release_to_final_ms']:.2f}, renders per update / "
+              f"{a['renders_per_update'] / max(b['renders_per_update'], 1e-9):.2f}")
+    for k, xs in step_ms.items():
+        if xs:
+            print(f"server {k} steps: {len(xs)}, wall ms median {statistics.median(x[0] for x in xs):.0f}, "
+                  f"CPU ms median {statistics.median(x[1] for x in xs):.0f}" if k != "draw" else
+                  f"server drawing a step (chain, scene, panel): {len(xs)}, wall ms median "
+                  f"{statistics.median(x[0] for x in xs):.0f}, CPU ms median {statistics.median(x[1] for x in xs):.0f}")
+    if live_state:
+        print("the page's live script:", live_state)
+    mine = [r for r in rows if r["way"] == "now"] or rows  # the aims: the explorer's own way
+    rate = sum(r["updates"] for r in mine) / sum(r["seconds"] for r in mine)
+    rel, rel_curves, lat = (_median([r[k] for r in mine]) for k in
                             ("release_to_final_ms", "release_to_curves_ms", "latency_median_ms"))
-    print(f"updates/s {rate:.1f} (aim >= {AIM_RATE:g}, ratio {rate / AIM_RATE:.2f}); release -> final frame median "
+    print(f"{'now' if mine is not rows else 'all'}: updates/s {rate:.1f} (aim >= {AIM_RATE:g}, ratio {rate / AIM_RATE:.2f}); release -> final frame median "
           f"{rel[0]:.0f} ms over {rel[1]} drags, {rel[2]} without one (aim <= {AIM_RELEASE * 1e3:.0f}, ratio "
           f"{rel[0] / 1e3 / AIM_RELEASE:.2f}); release -> curves median {rel_curves[0]:.0f} ms ({rel_curves[2]} without); "
           f"slider -> frame median {lat[0]:.0f} ms; server steps {steps}, exact {finals}; "
@@ -307,6 +383,7 @@ def main(argv=None) -> int:
                       "message_gap_ms_median": round(gaps[0], 1), "message_gap_ms_p90": round(gaps[1], 1),
                       "server_errors": len(errors.records) + bool(session_error), "live_steps": steps, "exact_steps": finals,
                       "page": {k: round(v, 3) for k, v in pace.items()}, "idle": args.idle, "settle_ms": args.settle,
+                      "ways": {w: {k: round(v, 3) for k, v in b.items()} for w, b in by_way.items()},
                       "main_thread_ms": {k: round(v, 1) for k, v, _ in trace}}))
     return 0
 

@@ -150,19 +150,39 @@ MOVING_FRAME = """(eps) => { const m = window.__viserMutable, cam = m.camera; re
         cam.quaternion.copy(q0); cam.updateMatrixWorld(); m.requestRender(); res(out); }, 400); }); }"""
 
 
+def class_colour_errors(tab, sec, lay, url: str, ratio: float) -> dict[str, float]:
+    """Per filled-glyph class of ``sec``: the median RGB distance between its legend colour and
+    the canvas image ``url`` (a data URL of the drawing buffer, ``ratio`` buffer pixels per CSS
+    pixel) nearest it in 3 x 3 pixels around each of its markers' projected places."""
+    import base64
+
+    from aeset.app import scene
+    from aeset.app.studio import project
+
+    rgb = decode_png(base64.b64decode(url.split(",", 1)[1])).astype(float)
+    err = {}
+    for m in scene.class_markers(sec, lay):
+        if len(m.positions) < 3 or m.glyph not in ("disc", "diamond", "square", "triangle"):
+            continue  # filled glyphs: their centre pixel is the class colour (bars and rings are thinner)
+        want = np.asarray(CLASS_STYLE[m.key].color, dtype=float)
+        d = []
+        for x, y in project(tab.session.client.camera, m.positions)[:150] * ratio:
+            xi, yi = int(round(x)), int(round(y))
+            win = rgb[max(yi - 1, 0):yi + 2, max(xi - 1, 0):xi + 2].reshape(-1, 3)
+            if len(win):
+                d.append(np.min(np.linalg.norm(win - want, axis=1)))
+        err[m.key] = float(np.median(d))
+    return err
+
+
 def test_a_moving_camera_draws_each_layer_as_one_image_and_the_rest_frame_is_unchanged(tab):
     """Issue 11.10 (orbit speed, app/motion.py).  In a frame whose camera moved, layer 0's marks
     are its one image (its marker nodes hidden), drawn at half the pixel ratio, with each class
     in its legend colour at its markers' places; after a real mouse orbit, the frame at rest from
     the same camera equals the frame before the orbit (viser's adaptive pixel ratio, which
     lowered it after slow frames, is fixed at the device's)."""
-    import base64
-
-    from aeset.app import scene
+    from aeset.app import motion, scene
     from aeset.app.motion import MOTION_PIXELS, PREFIX
-    from aeset.app.studio import project
-
-    from aeset.app import motion
 
     with tab.session.lock:
         tab.session.view.frame(force=True)
@@ -177,19 +197,7 @@ def test_a_moving_camera_draws_each_layer_as_one_image_and_the_rest_frame_is_unc
     markers = [k for k in got["vis"] if k.startswith("/aeset/L0/")]
     assert markers and not any(got["vis"][k] for k in markers), got["vis"]
     assert got["ratio"] == pytest.approx(MOTION_PIXELS * 1.0)  # the headless page's devicePixelRatio is 1
-    rgb = decode_png(base64.b64decode(got["url"].split(",", 1)[1])).astype(float)
-    err = {}
-    for m in scene.class_markers(sec, lay):
-        if len(m.positions) < 3 or m.glyph not in ("disc", "diamond", "square", "triangle"):
-            continue  # filled glyphs: their centre pixel is the class colour (bars and rings are thinner)
-        want = np.asarray(CLASS_STYLE[m.key].color, dtype=float)
-        d = []
-        for x, y in project(tab.session.client.camera, m.positions)[:150] * got["ratio"]:
-            xi, yi = int(round(x)), int(round(y))
-            win = rgb[max(yi - 1, 0):yi + 2, max(xi - 1, 0):xi + 2].reshape(-1, 3)
-            if len(win):
-                d.append(np.min(np.linalg.norm(win - want, axis=1)))
-        err[m.key] = float(np.median(d))
+    err = class_colour_errors(tab, sec, lay, got["url"], got["ratio"])
     assert err and max(err.values()) <= 25, err
 
     box = tab.scene_box()
@@ -872,3 +880,63 @@ def test_alternates_are_marked_in_the_scene_and_listed_at_a_click(tab, two_branc
     assert f"{a['x'][sec.states.index('alpha')] / DEG:.4g}" in listed
     ev = np.array([complex(re_, im) for re_, im in a["eigenvalues"]])
     assert all(f"{m['eigenvalue'].real:.4g}" in listed for m in mode_table(ev))
+
+
+# the page's live script's counters (app/canvas.py LIVE_JS) and the canvas as its drawing buffer
+# holds it, with its pixels per CSS pixel
+LIVE_STATE = """() => { const st = window.__aesetLive, c = window.__viserMutable.canvas;
+    return {dragging: st.dragging, applied: st.applied, shown: st.shown, unshown: st.unshown, retries: st.retries,
+            ratio: c.width / c.clientWidth, url: c.toDataURL("image/png")}; }"""
+
+
+def test_a_live_drag_step_is_drawn_in_one_frame_at_half_the_pixels_and_its_end_in_full(tab):
+    """Issue 18.3 (app/canvas.py LIVE_JS).  A drag step's scene messages are applied at once and
+    the next frame shows them (no frame of the old markers): its markers in their new classes'
+    legend colours at their places, drawn at half the pixel ratio; the exact step that ends the
+    drag is drawn at the full ratio, its markers in their classes' colours."""
+    from aeset.app import scene
+    from aeset.app.motion import MOTION_PIXELS
+
+    s = tab.session
+    held = {"on": True}
+    step = s.live_worker._step
+
+    def step_or_hold(target, final):  # no exact step while held: the page stays in the drag
+        if not (final and held["on"]):
+            step(target, final)
+    s.live_worker._step = step_or_hold
+    wait_until(lambda: tab.page.evaluate("() => !!window.__aesetLive"), 30, "the page's live script")
+    before = tab.page.evaluate(LIVE_STATE)
+    assert before["ratio"] == pytest.approx(1.0) and not before["dragging"]
+    sec0 = s.section
+    h = s.live_panel.sliders["x_cg"]
+    lo = float(h.min)
+    s.live_set("x_cg", lo + 2 * float(h.step))  # the drag's first step: the page learns of the drag from it
+    assert s.live_wait(120)
+    wait_until(lambda: tab.page.evaluate(LIVE_STATE)["dragging"], 30, "the drag in the page")
+    before = tab.page.evaluate(LIVE_STATE)
+    s.live_set("x_cg", lo)
+    assert s.live_wait(120)
+    sec = s.section
+    assert s.section_source.startswith("live x_cg")
+    assert np.sum(sec["stability"] != sec0["stability"]) > 20  # the step changed classes
+    wait_until(lambda: tab.page.evaluate(LIVE_STATE)["applied"] > before["applied"], 30, "the step applied")
+    wait_until(lambda: tab.page.evaluate(LIVE_STATE)["ratio"] == pytest.approx(MOTION_PIXELS), 30, "a drag frame")
+    got = tab.page.evaluate(LIVE_STATE)
+    # the batch applied at once and a frame after it showed it (its markers' vertex data, not the old)
+    assert got["dragging"] and got["shown"] == before["shown"] + got["applied"] - before["applied"], got | {"url": ""}
+    assert got["unshown"] == before["unshown"], got | {"url": ""}
+    lay = scene.layout_for(sec)
+    err = class_colour_errors(tab, sec, lay, got["url"], got["ratio"])
+    assert err and max(err.values()) <= 25, err
+
+    held["on"] = False  # the drag's end: the exact section at the same value
+    s.live_set("x_cg", lo)
+    assert s.live_wait(120)
+    assert s.section_source == f"exact x_cg {lo:.6g}", s.section_source
+    wait_until(lambda: not tab.page.evaluate(LIVE_STATE)["dragging"], 30, "the drag's end in the page")
+    wait_until(lambda: tab.page.evaluate(LIVE_STATE)["ratio"] == pytest.approx(1.0), 30, "a full frame")
+    tab.wait_rendered(30)
+    got = tab.page.evaluate(LIVE_STATE)
+    err = class_colour_errors(tab, s.section, lay, got["url"], got["ratio"])
+    assert err and max(err.values()) <= 25, err
