@@ -17,23 +17,11 @@ from dataclasses import replace
 import numpy as np
 
 from .linearise import state_matrix
+from .reuse import broyden_update  # noqa: F401 (public here: tests/test_edgetrim.py)
 from .trim import TrimOptions, linearize
 
 TRIAL_ITERATIONS, TRIAL_STEP_TOL = 6, 1e-8
 CHORD_ITERATIONS, CHORD_TOL = 12, 1e-8
-
-
-def broyden_update(H: np.ndarray, rows: np.ndarray, s: np.ndarray, dF: np.ndarray) -> None:
-    """Broyden's good update of the inverse Jacobians H[rows] (R, k, k) in place, after steps s (R, k)
-    changed the residuals by dF (R, k): H += (s - H dF) s^T H / (s^T H dF) (Sherman-Morrison form of
-    the rank-one secant update of J, so that H dF = s).  Rows with a non-finite or zero denominator
-    (the first step: s and dF NaN) keep their H."""
-    Hy = np.einsum("eij,ej->ei", H[rows], dF)
-    sH = np.einsum("ei,eij->ej", s, H[rows])
-    den = np.einsum("ei,ei->e", s, Hy)
-    u = np.flatnonzero(np.isfinite(den) & (den != 0.0) & np.all(np.isfinite(sH), axis=1))
-    if u.size:
-        H[rows[u]] += np.einsum("ei,ej->eij", (s[u] - Hy[u]) / den[u, None], sH[u])
 
 
 class Trimmer:

@@ -5,8 +5,10 @@ batched LU; a step with a kept inverse Jacobian costs one residual evaluation an
 When the seed is a solution of a slightly different problem (the same grid point a Mach step
 earlier), the inverse Jacobian that solution was found with still contracts: the iteration is a
 chord iteration, linear at a rate of about the Jacobian's relative change (a Mach step of 0.01
-on the f16-sl section: about 0.1, so some 6 cheap steps instead of 3 Newton steps).  Broyden's
-update of the inverse was tried too: it saved iterations but cost as much as it saved.
+on the f16-sl section: about 0.1, so some 6 cheap steps instead of 3 Newton steps).  After each
+kept step the inverse gets Broyden's good update from that step's secant (``broyden_update``,
+``BROYDEN``), which makes the iteration superlinear where the kept inverse is off (an x_cg step:
+``tests/test_reuse.py``), and the inverse handed on to the next drag step is the updated one.
 ``Jacobians`` holds one inverse per point and decides, point by point, when to take a fresh one:
 
 - a point without a kept inverse (NaN) takes a fresh Jacobian, as plain Newton;
@@ -14,7 +16,10 @@ update of the inverse was tried too: it saved iterations but cost as much as it 
   band), that would be damped (a seed next to its solution needs no long step) or that contracts
   poorly (its size above ``CONTRACTION`` times the previous step's) is not taken, nor the kept
   step before it: the point goes back to where that one started and takes a fresh Jacobian;
-- after a fresh Jacobian the point keeps its inverse for its next steps.
+- after a fresh Jacobian the point keeps its inverse for its next steps, until ``REJECTIONS``
+  of its kept steps were not taken: it goes on with plain Newton then (a point that has lost its
+  equilibrium alternated fresh and failed kept steps to the iteration limit, out of reach of
+  Newton's cycle check).
 
 Without kept inverses (``given`` None) every step takes a fresh Jacobian: Newton as before; with
 ``record`` the inverses are still kept (the Newton step is then taken with the inverse, not an
@@ -25,6 +30,8 @@ from __future__ import annotations
 import numpy as np
 
 CONTRACTION = 0.3  # a kept inverse whose step is above this fraction of the previous is renewed
+BROYDEN = True  # Broyden's update of the kept inverses after each kept step
+REJECTIONS = 2  # a point whose kept steps were not taken this many times goes on with plain Newton
 
 
 def inverses(J: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -43,6 +50,19 @@ def inverses(J: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         return out, singular
 
 
+def broyden_update(H: np.ndarray, rows: np.ndarray, s: np.ndarray, dF: np.ndarray) -> None:
+    """Broyden's good update of the inverse Jacobians H[rows] (R, k, k) in place, after steps s (R, k)
+    changed the residuals by dF (R, k): H += (s - H dF) s^T H / (s^T H dF) (Sherman-Morrison form of
+    the rank-one secant update of J, so that H dF = s).  Rows with a non-finite or zero denominator
+    (the first step: s and dF NaN) keep their H."""
+    Hy = np.einsum("eij,ej->ei", H[rows], dF)
+    sH = np.einsum("ei,eij->ej", s, H[rows])
+    den = np.einsum("ei,ei->e", s, Hy)
+    u = np.flatnonzero(np.isfinite(den) & (den != 0.0) & np.all(np.isfinite(sH), axis=1))
+    if u.size:
+        H[rows[u]] += np.einsum("ei,ej->eij", (s[u] - Hy[u]) / den[u, None], sH[u])
+
+
 class Jacobians:
     """Per-point inverse Jacobians (N, k, k) of one batched Newton solve (``TrimProblem.solve``)."""
 
@@ -59,6 +79,9 @@ class Jacobians:
         self.fresh = ~np.all(np.isfinite(self.H), axis=(1, 2))  # takes a fresh Jacobian at its next step
         self.last = np.full(N, np.inf)  # size of the point's previous step (relative to the ranges)
         self.back = np.full((N, k), np.nan)  # where the point's previous step started, if it was a kept one
+        self.rejected = np.zeros(N, dtype=np.int8)  # kept steps not taken; at REJECTIONS: plain Newton
+        self.z_prev = np.full((N, k), np.nan)  # the point's previous iterate and residual (Broyden's secant)
+        self.F_prev = np.full((N, k), np.nan)
 
     def evaluate(self, problem, active: np.ndarray, z: np.ndarray, y: np.ndarray, fd_step: float):
         """Residual F (A, k) and Jacobian J (A, k, k) at the points ``active``: forward differences
@@ -85,6 +108,12 @@ class Jacobians:
         F[f] = Rf[:, 0]
         J = np.repeat(np.eye(k)[None], A, axis=0)
         J[f] = ((Rf[:, 1:, :] - Rf[:, :1, :]) / h[:, :, None]).transpose(0, 2, 1)
+        if BROYDEN:  # the kept inverses corrected by the last step's secant (Broyden's good update)
+            kk = np.flatnonzero(~fresh & np.isfinite(self.z_prev[active, 0]))
+            if kk.size:
+                rows = active[kk]
+                broyden_update(self.H, rows, z[kk] - self.z_prev[rows], F[kk] - self.F_prev[rows])
+            self.z_prev[active], self.F_prev[active] = z, F
         return F, J
 
     def step(self, active: np.ndarray, J: np.ndarray, b: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -115,7 +144,8 @@ class Jacobians:
         self.last[active[ok]] = rel[ok]
         self.last[active[retry]] = np.inf
         self.back[active] = np.where((kept & ok)[:, None], z, np.nan)
-        self.fresh[active] = retry
+        self.rejected[active[retry]] += 1
+        self.fresh[active] = retry | (self.rejected[active] >= REJECTIONS)
         return retry, target
 
 

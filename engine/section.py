@@ -72,8 +72,8 @@ class Section:
     # the solutions were found with, NaN where none; the next warm start steps with them (engine/reuse.py)
     jacobian_inverses: np.ndarray | None = field(default=None, repr=False, compare=False)
     # in memory only, for a section warm-started from one that differs in one flight-condition or fixed
-    # value: how its solutions moved from that one's (engine/warm.py seed_slope); the next warm start
-    # extrapolates its seeds along it
+    # value: how its solutions moved from that one's, with the sections before it (engine/predictor.py);
+    # the next warm start extrapolates its seeds along them
     seed_slope: dict | None = field(default=None, repr=False, compare=False)
     # in memory only, for a live drag step: its failed front points and their neighbours' solutions
     # at their last try (engine/front.py); the next drag step leaves out those nothing changed for

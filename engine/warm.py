@@ -9,10 +9,10 @@ Algorithm (``warm_fill``):
    all in one batched Newton solve.
    When ``warm`` was itself warm-started from a section that differs from it in the one value
    that differs between ``warm`` and the new section (a drag along one slider), each seed is
-   extrapolated along the step between the two (``seed_slope``: a secant predictor), at most
-   ``MAX_EXTRAPOLATION`` times that step: the Newton iteration then starts an order of the step
-   closer (a Mach sweep of the 40 x 40 reduced f16-sl section: 1.15 iterations an attainable
-   point instead of 3.8, x_cg 3.3 instead of 5.0; the same labels).
+   extrapolated along that value (``engine/predictor.py``: a parabola or a line through the
+   solutions of the last sections along it); the Newton iteration then starts orders of the step
+   closer (an x_cg step's seeds on ``bench/live.py``'s section: 1e-6 of a range from the
+   solutions instead of 1e-2; the same labels).
 2. Fallback: points whose seed failed, or that had none, are reached by the usual flood from
    converged neighbours (``flood.flood``, all axes), then points no flood reached get a
    default-guess trim (so each has a reason), as a cold compute does.
@@ -30,19 +30,19 @@ Algorithm (``warm_fill``):
    in ``attrs["warm_branch_points"]``.
 
 A drag step (``step``, ``compute(..., multistart=False)``) leaves out 3 and solves to the looser
-``DRAG_TOL``; the explorer follows it with the exact step on release.
+``DRAG_TOL`` in at most ``DRAG_ITERATIONS``; the explorer follows it with the exact step on release.
 
 Warm and cold results are the same set to within the multi-start's reach: ``bench/live.py``
 measures the label agreement over Mach and x_cg sweeps, ``tests/test_live.py`` asserts it.
 """
 from __future__ import annotations
 
-import json
 from dataclasses import replace
 
 import numpy as np
 
 from . import front
+from .predictor import predicted_seeds, seed_slope
 from .errors import SpecError
 from .status import Status
 
@@ -50,16 +50,15 @@ ATTAINABLE = Status.ATTAINABLE
 # a drag step's Newton tolerances (steps relative to the ranges, residual): its classes need far
 # less than the exact step's 1e-10 and 1e-9, which the exact step then reaches in one or two steps
 DRAG_TOL = 1e-6
-
-
-MAX_EXTRAPOLATION = 2.0  # a seed is extrapolated at most this many times the last step's change
-# the scalars a drag moves (besides the fixed values); everything else in the spec must be equal
-MOVED = ("mach", "altitude", "x_cg", "h_x", "mass")
+# and at most this many Newton iterations: a predicted seed converges in one to three, a point that
+# has not after 12 has lost its equilibrium (the same labels over bench/live.py's sweeps as with 30)
+DRAG_ITERATIONS = 12
 
 
 def drag_options(options):
     """The Newton options of a drag step (``compute(..., multistart=False)``): ``DRAG_TOL`` at least."""
-    return replace(options, step_tol=max(options.step_tol, DRAG_TOL), residual_tol=max(options.residual_tol, DRAG_TOL))
+    return replace(options, step_tol=max(options.step_tol, DRAG_TOL), residual_tol=max(options.residual_tol, DRAG_TOL),
+                   max_iterations=min(options.max_iterations, DRAG_ITERATIONS))
 
 
 def check_compatible(grid, warm) -> None:
@@ -68,70 +67,6 @@ def check_compatible(grid, warm) -> None:
         raise SpecError(f"warm start: grid {tuple(warm.shape)} differs from the new grid {tuple(grid.shape)}")
     if tuple(warm.states) != tuple(grid.system.states) or tuple(warm.controls) != tuple(grid.system.controls):
         raise SpecError(f"warm start: the section is of another system ({warm.attrs.get('system')!r})")
-
-
-def _parameters(spec: dict, fixed: dict, values: dict, fingerprint) -> dict:
-    """A section's drag parameters (``MOVED``, 'fixed:NAME') and 'other': the rest of its spec."""
-    out = {k: float(values[k]) if values.get(k) is not None else None for k in MOVED}
-    out.update({f"fixed:{k}": float(v) for k, v in fixed.items()})
-    rest = {k: v for k, v in spec.items() if k not in MOVED + ("fixed", "title")}
-    out["other"] = json.dumps(rest, sort_keys=True, default=str) + str(fingerprint)
-    return out
-
-
-def grid_parameters(grid) -> dict:
-    spec, ac = grid.spec, grid.aircraft
-    return _parameters(spec.to_dict(), spec.fixed_dict, {"mach": spec.mach, "altitude": spec.altitude,
-                       "x_cg": ac.x_cg, "h_x": ac.h_x, "mass": ac.mass}, ac.fingerprint)
-
-
-def section_parameters(sec) -> dict | None:
-    a = sec.attrs
-    if not isinstance(a.get("spec"), dict) or "condition" not in a:
-        return None
-    return _parameters(a["spec"], dict(a.get("fixed", {})), {**a["condition"], **{k: a.get(k) for k in MOVED[2:]}},
-                       a.get("fingerprint"))
-
-
-def _moved(new: dict, old: dict) -> str | None:
-    """The one drag parameter that differs between two sections' parameters (else None)."""
-    if new.keys() != old.keys() or new["other"] != old["other"]:
-        return None
-    keys = [k for k in new if k != "other" and new[k] != old[k]]
-    ok = len(keys) == 1 and new[keys[0]] is not None and old[keys[0]] is not None
-    return keys[0] if ok else None
-
-
-def seed_slope(grid, warm, seeds: np.ndarray) -> dict | None:
-    """How a warm-started section's solutions ``seeds`` (P, k) moved from ``warm``'s, when the two
-    differ in one drag parameter: {"parameters": the new section's, "key", "step": its change,
-    "dz": (P, k) the change of each solution, NaN where either did not converge}; else None."""
-    old = section_parameters(warm)
-    if warm.seeds is None or warm.seeds.shape != seeds.shape or old is None:
-        return None
-    new = grid_parameters(grid)
-    key = _moved(new, old)
-    if key is None:
-        return None
-    return {"parameters": new, "key": key, "step": new[key] - old[key], "dz": seeds - warm.seeds}
-
-
-def predicted_seeds(grid, warm) -> np.ndarray | None:
-    """``warm.seeds`` extrapolated to the new section along ``warm.seed_slope`` (a secant predictor),
-    if the new section differs from ``warm`` in the same one parameter, at most ``MAX_EXTRAPOLATION``
-    times that step; seeds without a slope stay; None if there is nothing to extrapolate along."""
-    slope = warm.seed_slope
-    if slope is None or slope["dz"].shape != warm.seeds.shape:
-        return None
-    new = grid_parameters(grid)
-    key = slope["key"]
-    if _moved(new, slope["parameters"]) != key:
-        return None
-    s = (new[key] - slope["parameters"][key]) / slope["step"]
-    if not abs(s) <= MAX_EXTRAPOLATION:
-        return None
-    dz = slope["dz"]
-    return np.where(np.isfinite(dz), warm.seeds + s * dz, warm.seeds)
 
 
 def warm_seeds(grid, warm) -> tuple[np.ndarray, np.ndarray, np.ndarray | None]:

@@ -226,17 +226,23 @@ def test_a_warm_start_over_many_flight_conditions_is_one_batch_with_the_same_tri
 
 def test_a_drag_along_one_value_extrapolates_its_seeds():
     """A section warm-started from one that differs in one value (Mach) keeps how its solutions
-    moved (``Section.seed_slope``); the next warm start along that value seeds each point at the
-    linear extrapolation (``warm.predicted_seeds``): fewer Newton iterations than from the last
-    solutions, and the cold labels.  Another value moved too, or a step too long: no extrapolation."""
+    moved (``Section.seed_slope``) and the earlier sections along that value; the next warm start
+    along it seeds each point on the polynomial through them (``predictor.predicted_seeds``): the
+    quadratic where its term stands out of the solutions' noise (``predictor.CURVATURE``), else the
+    linear: fewer Newton iterations than from the last solutions, and the cold labels.  Another
+    value moved too, or a step too long: no extrapolation."""
     from aeset.engine.compute import Grid, resolve_aircraft
-    from aeset.engine.warm import MAX_EXTRAPOLATION, predicted_seeds, warm_seeds
+    from aeset.engine.predictor import CURVATURE, MAX_EXTRAPOLATION, predicted_seeds
+    from aeset.engine.warm import warm_seeds
 
     drag = dict(boundaries=False, multistart=False, point_analysis=False)
-    s0 = compute(replace(BASE, mach=0.41), warm_start=compute(BASE, boundaries=False), **drag)
+    c = compute(BASE, boundaries=False)
+    s0 = compute(replace(BASE, mach=0.41), warm_start=c, **drag)
     s1 = compute(replace(BASE, mach=0.42), warm_start=s0, **drag)
     slope = s1.seed_slope
     assert slope["key"] == "mach" and slope["step"] == pytest.approx(0.01, abs=1e-12)
+    assert [v for v, _ in slope["history"]] == [0.40, 0.41]
+    assert slope["history"][0][1] is c.seeds and slope["history"][1][1] is s0.seeds
     both = np.all(np.isfinite(s0.seeds), axis=1) & np.all(np.isfinite(s1.seeds), axis=1)
     assert both.sum() > 100
     np.testing.assert_allclose(slope["dz"][both], s1.seeds[both] - s0.seeds[both], rtol=0, atol=1e-15)
@@ -245,8 +251,14 @@ def test_a_drag_along_one_value_extrapolates_its_seeds():
     spec = replace(BASE, mach=0.435)  # 1.5 times the last step
     grid = Grid(spec, resolve_aircraft(spec), warm=True)
     idx, seeds, _ = warm_seeds(grid, s1)
-    expected = np.where(both[idx, None], s1.seeds[idx] + 1.5 * slope["dz"][idx], s1.seeds[idx])
-    np.testing.assert_allclose(seeds, expected, rtol=0, atol=1e-12)
+    linear = s1.seeds + 1.5 * slope["dz"]
+    # the parabola through Mach 0.40, 0.41, 0.42 at 0.435: Lagrange weights 1.875, -5.25, 4.375
+    quadratic = 1.875 * c.seeds - 5.25 * s0.seeds + 4.375 * s1.seeds
+    all3 = both & np.all(np.isfinite(c.seeds), axis=1)
+    with np.errstate(invalid="ignore"):
+        shows = all3 & (np.max(np.abs(quadratic - linear) / grid.range, axis=1) > CURVATURE)
+    expected = np.where(shows[:, None], quadratic, np.where(both[:, None], linear, s1.seeds))
+    np.testing.assert_allclose(seeds, expected[idx], rtol=0, atol=1e-12)
 
     predicted = compute(spec, warm_start=s1, **drag)
     plain = compute(spec, warm_start=replace(s1, seed_slope=None), **drag)
@@ -256,10 +268,37 @@ def test_a_drag_along_one_value_extrapolates_its_seeds():
     cold = compute(spec, boundaries=False)
     assert np.mean(np.all(_labels(cold) == _labels(predicted), axis=-1)) >= 0.995
     assert predicted.seed_slope["key"] == "mach"
+    assert [v for v, _ in predicted.seed_slope["history"]] == [0.41, 0.42]  # the last ORDER sections
 
     for other in (replace(BASE, mach=0.44, x_cg=0.33), replace(BASE, mach=0.42 + 0.01 * (MAX_EXTRAPOLATION + 0.5))):
         assert predicted_seeds(Grid(other, resolve_aircraft(other), warm=True), s1) is None
     assert compute(replace(BASE, mach=0.42), boundaries=False, warm_start=s1).seed_slope is None  # nothing moved
+
+
+def test_an_x_cg_drag_seeds_on_the_parabola_closer_than_on_the_line(monkeypatch):
+    """An x_cg step moves the solutions a hundred times as far as a Mach step of the sliders, and
+    along a curve: the quadratic predictor's seeds are far nearer the step's solutions than the
+    linear one's (median 1e-6 against 1e-4 of a range on the 40 x 40 section of bench/live.py)."""
+    from aeset.engine import predictor
+    from aeset.engine.compute import Grid, resolve_aircraft
+
+    drag = dict(boundaries=False, multistart=False, point_analysis=False)
+    prev = compute(replace(BASE, x_cg=0.30), boundaries=False)
+    for v in (0.305, 0.31, 0.315):
+        prev = compute(replace(BASE, x_cg=v), warm_start=prev, **drag)
+    spec = replace(BASE, x_cg=0.32)
+    grid = Grid(spec, resolve_aircraft(spec), warm=True)
+    quadratic = predictor.predicted_seeds(grid, prev)
+    monkeypatch.setattr(predictor, "ORDER", 1)
+    linear = predictor.predicted_seeds(grid, prev)
+    monkeypatch.undo()
+    step = compute(spec, warm_start=prev, **drag)
+    ok = np.all(np.isfinite(step.seeds), axis=1) & np.all(np.isfinite(quadratic), axis=1)
+    err = {k: np.median(np.max(np.abs(z[ok] - step.seeds[ok]) / grid.range, axis=1))
+           for k, z in (("quadratic", quadratic), ("linear", linear))}
+    assert err["quadratic"] < err["linear"] / 5, err
+    cold = compute(spec, boundaries=False)
+    assert np.mean(np.all(_labels(cold) == _labels(step), axis=-1)) >= 0.995
 
 
 def test_a_drag_step_leaves_out_front_points_nothing_changed_for():
