@@ -106,6 +106,11 @@ class JSBSimBuildup:
         ``throttle`` None: no thrust (the reduced system)."""
         u = {"elevator": elevator, "aileron": aileron, "rudder": rudder,
              "throttle": 0.0 if throttle is None else throttle}
+        if throttle is None and np.ndim(V) == 1 and V.size > 1 and np.all(V == V[0]):
+            # the reduced system's one airspeed: everything that reads only V and the air (qbar,
+            # Mach, the Mach tables, the calibrated airspeed of the flap schedule) is computed
+            # once, as one element broadcast over the batch (the same numbers)
+            V = V[:1]
         env, shift = self.env_for(alpha, beta, p, q, r, V, u, condition, dx_cg, self.config)
         F, M = self.m.aero_body(env, shift)
         if throttle is not None:

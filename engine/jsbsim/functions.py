@@ -22,7 +22,7 @@ import math
 
 import numpy as np
 
-from .lookup import Table  # noqa: F401  (read by propeller.py, piston.py)
+from .lookup import Bank, Table  # Table is read by propeller.py, piston.py too
 from .xml import JSBSimError, Node
 
 
@@ -35,6 +35,7 @@ class Env:
         self.providers = providers
         self._busy: set = set()
         self.located: dict = {}   # the tables' cells of each key array (lookup.Breaks.locate)
+        self.banks: dict = {}     # each table bank's values, cells and keys (bank_tables)
 
     def get(self, name: str) -> np.ndarray:
         """A property's values: arrays (N,) or scalars (constant over the batch)."""
@@ -94,6 +95,8 @@ def property_ref(text: str, node: Node) -> Expr:
 # how the tables of the model being compiled are read (``tables.INTERPOLATIONS``); ``load_jsbsim``
 # sets it around one model's compilation, so a model's tables all read alike
 TABLE_INTERPOLATION: contextvars.ContextVar[str] = contextvars.ContextVar("table_interpolation", default="linear")
+# the table expressions compiled while a model is built (``JSBSimModel``), for ``bank_tables``
+COMPILED_TABLES: contextvars.ContextVar[list | None] = contextvars.ContextVar("compiled_tables", default=None)
 
 
 def _numbers(node: Node, text: str) -> list[float]:
@@ -167,7 +170,36 @@ def compile_table(node: Node) -> Expr:
     e = Expr(fn, [ref for a in args for ref in a.refs])
     e.table = table  # the X region reads the breakpoints
     e.args = args
+    compiled = COMPILED_TABLES.get()
+    if compiled is not None:
+        compiled.append(e)
     return e
+
+
+def _key_of(arg: Expr):
+    """A table argument that is one property (name, negated), else None."""
+    if len(arg.refs) != 1 or arg.subs or arg.table is not None or arg.const is not None:
+        return None
+    name, node = arg.refs[0]
+    return name.strip().lstrip("/"), node.text.strip().startswith("-")
+
+
+def bank_tables(exprs: list[Expr]) -> list[Bank]:
+    """Group the table expressions that read the same properties through the same breakpoints
+    into banks (``lookup.Bank``): each such table then reads its row of its bank's values,
+    computed once per ``Env``.  Values are unchanged: a bank interpolates each table as it alone
+    would, and the end-slope continuation (``Table.ext``) is still each table's own."""
+    groups: dict = {}
+    for e in exprs:
+        keys = tuple(_key_of(a) for a in e.args)
+        if None in keys or e.table.smooth is not None:
+            continue
+        groups.setdefault((keys, tuple(id(b) for b in e.table.breaks), e.table.data.shape), []).append(e)
+    banks = []
+    for members in groups.values():
+        if len(members) >= 2:
+            banks.append(Bank([e.table for e in members]))
+    return banks
 
 
 # -- operations --------------------------------------------------------------------------

@@ -109,9 +109,14 @@ class Table:
             self.smooth = make_table(self.bp, self.data, interpolation)
 
     ext: tuple = ()
+    bank = None   # the Bank this table is read with (set by Bank), and its row there
+    row = 0
 
     def __call__(self, *keys, env=None):
-        if self.smooth is not None:
+        if self.bank is not None and env is not None:
+            vals, cells = self.bank.read(keys, env)
+            v = vals[self.row]
+        elif self.smooth is not None:
             v = self.clamped(*keys, env=env)
             cells = [br.locate(key, env) for br, key in zip(self.breaks, keys)] if self.ext else ()
         else:
@@ -150,24 +155,62 @@ class Table:
 
     def _interpolate(self, cells):
         """Multilinear interpolation from each dimension's (cell, fraction, clamped); fraction None:
-        a single breakpoint.  The 2^d corners (the last dimension toggling fastest), then the
-        interpolation dimension by dimension from the last.  (One take of all corners at once
-        was tried: slower on large batches, the 2-D gather and strided slices cost more.)"""
-        index = 0
-        for k in self.live:
-            index = index + cells[k][0] * self.strides[k]
-        take = self.flat.take
-        vals = [take(index + off) if off else take(index) for off in self.offsets]
-        if type(index) is not np.ndarray or index.ndim == 0:   # scalar keys: scalar corners
-            for k in reversed(self.live):
-                t = cells[k][1]
-                vals = [a + (b - a) * t for a, b in zip(vals[0::2], vals[1::2])]
-            return vals[0]
-        for k in reversed(self.live):   # a + (b - a) t in b's own memory (b is a fresh gather or sum)
+        a single breakpoint.  (One take of all corners at once was tried: slower on large
+        batches, the 2-D gather and strided slices cost more.)"""
+        return _multilinear(self.flat.take, self.live, self.strides, self.offsets, cells)
+
+
+def _multilinear(take, live, strides, offsets, cells):
+    """The 2^d corners gathered by ``take`` (the last dimension toggling fastest), then the
+    interpolation dimension by dimension from the last, a + (b - a) t."""
+    index = 0
+    for k in live:
+        index = index + cells[k][0] * strides[k]
+    vals = [take(index + off) if off else take(index) for off in offsets]
+    if type(index) is not np.ndarray or index.ndim == 0:   # scalar keys: scalar corners
+        for k in reversed(live):
             t = cells[k][1]
-            for a, b in zip(vals[0::2], vals[1::2]):
-                b -= a
-                b *= t
-                b += a
-            vals = vals[1::2]
+            vals = [a + (b - a) * t for a, b in zip(vals[0::2], vals[1::2])]
         return vals[0]
+    for k in reversed(live):   # a + (b - a) t in b's own memory (b is a fresh gather or sum)
+        t = cells[k][1]
+        for a, b in zip(vals[0::2], vals[1::2]):
+            b -= a
+            b *= t
+            b += a
+        vals = vals[1::2]
+    return vals[0]
+
+
+class Bank:
+    """Linear tables with the same breakpoints read by the same keys, interpolated together.
+
+    The f16's 35 aerodynamic tables form 12 such banks (most read alpha, or alpha and the
+    elevator).  A bank finds the key's cell once and gathers each corner of all its T tables
+    in one take over their stacked data, (T, N); each table's value is then its row, the same
+    numbers as the table alone gives (the same operations, element by element)."""
+
+    def __init__(self, tables: list[Table]):
+        t0 = tables[0]
+        self.tables = tables
+        self.breaks, self.live, self.strides, self.offsets = t0.breaks, t0.live, t0.strides, t0.offsets
+        self.data = np.stack([t.flat for t in tables])   # (T, cells of one table)
+        for row, t in enumerate(tables):
+            t.bank, t.row = self, row
+
+    def read(self, keys, env):
+        """The values (T, N) of the tables ((T,) for scalar keys) and the keys' cells, computed on
+        the first read in ``env`` (every table of a bank reads the same property values)."""
+        got = env.banks.get(id(self))
+        if got is None:
+            cells = [br.locate(key, env) for br, key in zip(self.breaks, keys)]
+            data = self.data
+            vals = _multilinear(lambda i: data.take(i, axis=1), self.live, self.strides, self.offsets, cells)
+            got = env.banks[id(self)] = (vals, cells)
+        return got
+
+    @staticmethod
+    def shares(a: Table, b: Table) -> bool:
+        """Whether two tables can be interpolated together (equal breakpoints, both linear)."""
+        return (a.smooth is None and b.smooth is None and a.data.shape == b.data.shape
+                and all(x is y for x, y in zip(a.breaks, b.breaks)))

@@ -17,7 +17,7 @@ import math
 import numpy as np
 
 from .fcs import Component, components, declared
-from .functions import Env, Expr, compile_function
+from .functions import COMPILED_TABLES, Env, Expr, bank_tables, compile_function
 from .mass import mass_properties, structural_to_body
 from .propulsion import Engine, Tank, engine_property
 from .xml import JSBSimError, Node, include, parse
@@ -41,6 +41,16 @@ class JSBSimModel:
     """Parsed aircraft: metrics, mass, aerodynamics, propulsion, steady-state FCS."""
 
     def __init__(self, path, key: str | None = None):
+        tables: list = []
+        token = COMPILED_TABLES.set(tables)
+        try:
+            self._build(path, key)
+        finally:
+            COMPILED_TABLES.reset(token)
+        self.banks = bank_tables(tables)   # tables sharing breakpoints and keys, read together
+        self.providers = _Providers(self)   # each property's provider resolved once, shared by every Env
+
+    def _build(self, path, key):
         self.path = path
         root = parse(path)
         if root.tag != "fdm_config":
@@ -74,7 +84,6 @@ class JSBSimModel:
         self.bindings = Bindings(self, self.key)
         self._cuts = self.bindings.names
         self._check()
-        self.providers = _Providers(self)   # each property's provider resolved once, shared by every Env
 
     # -- parts --------------------------------------------------------------------------
     def _metrics(self, m: Node):
