@@ -1,0 +1,73 @@
+"""Shortcuts of the JSBSim evaluator that must not change a number: table banks
+(engine/jsbsim/lookup.Bank) and the reduced system's one airspeed (JSBSimBuildup.loads).
+
+A bank interpolates the tables that share breakpoints and keys together; each table's value must
+be, bit for bit, what the table alone gives (its own cell search and interpolation, and its own
+end-slope continuation beyond a clamped key).  When every row has the same airspeed, loads
+evaluate what reads only V once; the rows must equal the same rows evaluated in a batch whose
+airspeeds differ (where the shortcut is not taken).
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from aeset.engine import FlightCondition, load_aircraft
+from aeset.engine.jsbsim.functions import Env
+
+
+def _model():
+    return load_aircraft("jsbsim:f16").model
+
+
+def test_the_f16s_tables_form_banks():
+    m = _model().m
+    sizes = sorted(len(b.tables) for b in m.banks)
+    # 29 of the f16's tables share breakpoints and keys with another (16 read alpha alone)
+    assert sum(sizes) >= 20 and sizes[-1] >= 10
+    for b in m.banks:
+        assert all(t.bank is b for t in b.tables)
+        assert all(all(x is y for x, y in zip(t.breaks, b.tables[0].breaks)) for t in b.tables)
+
+
+def test_a_bank_gives_each_tables_own_values():
+    m = _model().m
+    rng = np.random.default_rng(3)
+    for bank in m.banks:
+        nd = len(bank.breaks)
+        # keys inside, on breakpoints and beyond both ends (the clamped keys continue with each
+        # table's own end slope where it has one)
+        keys = []
+        for br in bank.breaks:
+            lo, hi = br.lo, br.hi
+            w = max(hi - lo, 1.0)
+            keys.append(np.concatenate([rng.uniform(lo - 0.3 * w, hi + 0.3 * w, 400), br.bp]))
+        n = max(k.size for k in keys)
+        keys = [np.resize(k, n) for k in keys]
+        env = Env(n, {}, {})
+        for t in bank.tables:
+            banked = t(*keys, env=env)
+            t.bank, alone = None, None
+            try:
+                alone = t(*keys, env=Env(n, {}, {}))
+            finally:
+                t.bank = bank
+            assert np.array_equal(banked, alone), (nd, t.data.shape)
+
+
+def test_one_airspeed_evaluated_once_gives_the_same_loads():
+    bu = _model()
+    fc = FlightCondition.from_mach(5000.0, 0.4, "jsbsim")
+    rng = np.random.default_rng(11)
+    n = 300
+    a, b = rng.uniform(-0.2, 0.75, n), rng.uniform(-0.35, 0.35, n)
+    p, q, r = rng.uniform(-0.5, 0.5, (3, n))
+    de, da, dr = rng.uniform(-0.45, 0.45, (3, n))
+    V = np.full(n, fc.V)
+    one = bu.loads(a, b, p, q, r, V, de, da, dr, None, fc, 0.0)
+    # the same rows with one more row at another airspeed: every row evaluated on its own V
+    ext = lambda v, extra: np.concatenate([v, [extra]])  # noqa: E731
+    mixed = bu.loads(ext(a, 0.1), ext(b, 0.0), ext(p, 0.0), ext(q, 0.0), ext(r, 0.0), ext(V, 0.5 * fc.V),
+                     ext(de, 0.0), ext(da, 0.0), ext(dr, 0.0), None, fc, 0.0)
+    for x, y in zip(one, mixed):
+        assert x.shape == (n,)
+        assert np.array_equal(x, y[:n])
