@@ -32,7 +32,7 @@ from dataclasses import replace
 import numpy as np
 
 from . import scene
-from .style import LINE_COLOR, UNATTAINABLE, marker_mesh
+from .style import DOTS, LINE_COLOR, UNATTAINABLE, marker_mesh
 
 PREFIX = "/aeset/motion/L"
 PIXEL_BUDGET = 1_000_000  # image pixels of all layers together
@@ -118,11 +118,17 @@ def _samples(ppc: int, px_w: float, px_h: float) -> np.ndarray:
     return np.stack([x, y], axis=-1)
 
 
+# viser 1.1.1's point shapes as the norm whose unit ball its point shader fills
+# (point_ball_norm, client/src/ThreeAssets.tsx)
+BALL_NORMS = {"square": np.inf, "diamond": 1.0, "circle": 2.0, "rounded": 3.0}
+
+
 @functools.lru_cache(maxsize=64)
 def coverage(shape: tuple, ppc: int, px_w: float, px_h: float) -> np.ndarray:
     """(ppc, ppc) share of each pixel of a cell that a mark covers.  ``shape``: ('mesh', glyph,
     detail, radius) a glyph's triangles (``style.marker_mesh``) scaled by radius; ('circle' |
-    'square', half-width) a dot as viser draws a point ``half-width`` in size."""
+    'square' | 'diamond' | 'rounded', half-width) a dot as viser draws a point ``half-width``
+    in size with that point shape."""
     p = _samples(ppc, px_w, px_h).reshape(-1, 2)
     if shape[0] == "mesh":
         _, glyph, detail, radius = shape
@@ -136,10 +142,8 @@ def coverage(shape: tuple, ppc: int, px_w: float, px_h: float) -> np.ndarray:
         s1, s2, s3 = side(a, b), side(b, c), side(c, a)
         inside = ((s1 >= 0) & (s2 >= 0) & (s3 >= 0)) | ((s1 <= 0) & (s2 <= 0) & (s3 <= 0))
         hit = inside.any(axis=0)
-    elif shape[0] == "circle":
-        hit = np.hypot(p[:, 0], p[:, 1]) <= shape[1]
-    elif shape[0] == "square":
-        hit = np.max(np.abs(p), axis=1) <= shape[1]
+    elif shape[0] in BALL_NORMS:  # viser's point shader: the unit ball of this norm
+        hit = np.linalg.norm(p / shape[1], ord=BALL_NORMS[shape[0]], axis=1) <= 1.0
     else:
         raise ValueError(f"unknown mark shape {shape[0]!r}")
     return hit.reshape(ppc, SUPERSAMPLE, ppc, SUPERSAMPLE).mean(axis=(1, 3))
@@ -149,7 +153,7 @@ def layer_marks(sec, lay: scene.Layout, o, k: int) -> list[tuple[np.ndarray, tup
     """What layer ``k`` of section ``sec`` shows with view options ``o``, back to front, as
     (positions (N, 3), mark shape (see ``coverage``), colours (N, 3) uint8): the same choices
     as ``View.apply_options``."""
-    from .view import ALTERNATE_MARK, FAINT_DOT
+    from .view import faint_dots
 
     r = lay.marker_radius
     out = []
@@ -157,25 +161,21 @@ def layer_marks(sec, lay: scene.Layout, o, k: int) -> list[tuple[np.ndarray, tup
     def each(pos, shape, color):
         if len(pos):
             out.append((np.asarray(pos, float), shape, np.broadcast_to(np.asarray(color, np.uint8), (len(pos), 3))))
-    if lay.layers > 1 and k != o.layer:  # a faint layer: its dots (View.refill_faint)
-        colouring = "class" if o.colouring == "class" or o.colouring not in sec.data else o.colouring
-        pos, cols = scene.layer_points(sec, lay, k, colouring)
-        a = float(np.clip(o.faint, 0.0, 1.0))
-        each(pos, ("circle", FAINT_DOT * r), np.rint(a * cols + (1.0 - a) * 255.0))
+
+    def dots(kind, pos, color):  # as View._add_dots and View.refill_faint draw them
+        each(pos, (DOTS[kind][0], DOTS[kind][1] * r), color)
+    if lay.layers > 1 and k != o.layer:  # a faint layer: its dots
+        dots("faint", *faint_dots(sec, lay, k, o))
         return out
     if o.boundary:
-        pos, cols, _ = scene.boundary_points(sec, lay, k)
-        each(pos, ("square", 1.15 * r), cols)
-    each(scene.alternate_points(sec, lay, k), ("square", ALTERNATE_MARK * r), LINE_COLOR)
-    if o.colouring == "class" or o.colouring not in sec.data:
-        sets = scene.class_markers(sec, lay, k)
-    else:
-        sets = scene.level_markers(sec, lay, o.colouring, k)
+        dots("boundary", *scene.boundary_points(sec, lay, k)[:2])
+    dots("alternates", scene.alternate_points(sec, lay, k), LINE_COLOR)
+    colouring = o.colouring_in(sec)
+    sets = scene.class_markers(sec, lay, k) if colouring == "class" else scene.level_markers(sec, lay, colouring, k)
     for m in sets:
-        each(m.positions, ("mesh", "disc" if o.colouring != "class" and o.colouring in sec.data else m.glyph,
-                           m.detail, r), m.color)
+        each(m.positions, ("mesh", m.glyph if colouring == "class" else "disc", m.detail, r), m.color)
     if o.unattainable:
-        each(scene.unattainable_points(sec, lay, k), ("circle", 0.5 * r), UNATTAINABLE.color)
+        dots("unattainable", scene.unattainable_points(sec, lay, k), UNATTAINABLE.color)
     return out
 
 
@@ -206,15 +206,32 @@ def shown_layers(lay: scene.Layout, o) -> list[int]:
     return [k for k in range(lay.layers) if o.shows_layer(k)]
 
 
+def image_key(view) -> tuple | None:
+    """What ``view``'s images depend on (None: nothing shown): its section and layout (compared
+    by identity), the layers shown and the highlighted one, the colouring drawn, the dots'
+    options and a stack's Faint strength; not the curves or surfaces, which are no image's."""
+    sec, lay, o = view.section, view.layout, view.options
+    if sec is None or lay is None:
+        return None
+    stack = lay.layers > 1
+    return (sec, lay, tuple(shown_layers(lay, o)), o.layer if stack else 0, o.colouring_in(sec), bool(o.unattainable),
+            bool(o.boundary), float(o.faint) if stack else None)
+
+
 def refresh(view) -> None:
-    """Replace ``view``'s motion images by ones of what it shows now.  The old ones go at once;
-    the new ones are painted and sent by a thread after ``SETTLE_S`` (painting and PNG-encoding
-    a 100 x 100 layer takes a few tenths of a second: not in the step of a click or a slider),
-    unless the view changed again meanwhile."""
+    """Replace ``view``'s motion images by ones of what it shows now, unless they show it
+    already (``image_key``).  The old ones go at once; the new ones are painted and sent by a
+    thread after ``SETTLE_S`` (painting and PNG-encoding a 100 x 100 layer takes a few tenths of
+    a second: not in the step of a click or a slider), unless the view changed again meanwhile."""
     with _lock:
+        key = image_key(view)
+        old = view.motion_key
+        if key is not None and old is not None and old[0] is key[0] and old[1] is key[1] and old[2:] == key[2:]:
+            return  # the images show what the view shows (a Curves toggle, a view button)
         clear(view)
-        if view.section is None or view.layout is None:
+        if key is None:
             return
+        view.motion_key = key
         gen = view.motion_gen
         snap = (view.section, view.layout, replace(view.options))
     t = threading.Thread(target=_build, args=(view, gen, snap), name="aeset-motion", daemon=True)
@@ -256,10 +273,12 @@ def clear(view) -> None:
     """Remove ``view``'s motion images (and stop a thread still making them)."""
     with _lock:
         view.motion_gen += 1
+        view.motion_key = None
         for h in view.motion:
             h.remove()
         view.motion = []
 
 
-__all__ = ["MOTION_JS", "PREFIX", "cell_pixels", "coverage", "layer_marks", "layer_image", "shown_layers", "refresh",
+__all__ = ["MOTION_JS", "PREFIX", "BALL_NORMS", "cell_pixels", "coverage", "layer_marks", "layer_image", "shown_layers",
+           "image_key", "refresh",
            "wait", "clear"]

@@ -145,6 +145,20 @@ UNATTAINABLE = ClassStyle("unattainable", "unattainable", (200, 200, 200), "dot"
 LINE_COLOR = (0, 0, 0)  # a line's points over the section, and the picked point's ring
 FRAME_COLOR = (90, 90, 90)
 
+# the dots of a layer, point clouds as viser draws them (a point 2 point sizes across): viser's
+# point shape and the point size in marker radii.  A faint dot (a stack's layers other than the
+# highlighted one) is 1.6 radii wide; an alternate's square (another equilibrium at the point)
+# 2.3 radii across, a rim around the marker inside its grid cell (it was 4.6: over the
+# neighbours' markers on a coarse grid); a limit-boundary dot a rounded square under the marker
+DOTS = {"unattainable": ("circle", 0.5), "alternates": ("square", 1.15), "boundary": ("rounded", 1.15),
+        "faint": ("circle", 0.8)}
+
+
+def washed(colors, strength: float) -> np.ndarray:
+    """``colors`` (N, 3) keeping ``strength`` (0..1) of their colour, the rest white, as uint8."""
+    a = float(np.clip(strength, 0.0, 1.0))
+    return np.rint(a * np.asarray(colors, float) + (1.0 - a) * 255.0).astype(np.uint8)
+
 # boundary colour by the variable that stopped the trim (paper: "rudder saturated", ...)
 LIMIT_COLORS: dict[str, tuple[int, int, int]] = {
     "elevator": (31, 119, 180), "aileron": (44, 160, 44), "rudder": (214, 39, 40),

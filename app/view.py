@@ -31,15 +31,12 @@ from aeset.engine.section import Section
 
 from . import canvas, live_scene, motion, scene
 from .canvas import CAMERA_VIEWS, PANEL_PX, camera_for
-from .style import (CURVE_STYLE, FRAME_COLOR, LIMIT_COLORS, LINE_COLOR, UNATTAINABLE, marker_mesh, marker_sprite,
-                    scene_color, scene_mesh_color)
+from .style import (CURVE_STYLE, DOTS, FRAME_COLOR, LIMIT_COLORS, LINE_COLOR, UNATTAINABLE, marker_mesh,
+                    marker_sprite, scene_color, scene_mesh_color, washed)
 
 FAINT = 0.25  # how much of its class colour a dot of a stack's other layers keeps (the rest white)
-FAINT_DOT = 0.8  # a faint dot's point_size in marker radii: viser draws it 2 point sizes (1.6 radii) wide
-# the square behind a marker whose point has another equilibrium, in marker radii: viser draws a
-# dot 2 point sizes wide, so 2.3 radii across, a rim around the marker inside its grid cell
-# (it was 2.3: 4.6 radii across, over the neighbours' markers on a coarse grid)
-ALTERNATE_MARK = 1.15
+FAINT_DOT = DOTS["faint"][1]  # point sizes in marker radii (style.DOTS)
+ALTERNATE_MARK = DOTS["alternates"][1]
 SURFACE_OPACITY = 0.35  # the boundary surfaces of a stack: translucent, the markers show through
 
 
@@ -55,10 +52,21 @@ class ViewOptions:
 
     faint: float = FAINT  # colour strength of a stack's layers other than the highlighted one
 
+    def colouring_in(self, section) -> str:
+        """The colouring drawn for ``section``: 'class' unless the level variable is in its data."""
+        return self.colouring if self.colouring != "class" and self.colouring in section.data else "class"
+
     def shows_layer(self, k: int) -> bool:
         """Layer ``k`` is shown: its checkbox on (layers without one are) and not hidden by Only layer."""
         return (self.layers_visible[k] if k < len(self.layers_visible) else True) and \
             not (self.only_layer and k != self.layer)
+
+
+def faint_dots(section, lay, k: int, options: ViewOptions) -> tuple[np.ndarray, np.ndarray]:
+    """Layer ``k``'s faint dots (a stack's layers other than the highlighted one): positions
+    (N, 3) and their colours (N, 3) uint8, washed towards white by the Faint strength."""
+    pos, cols = scene.layer_points(section, lay, k, options.colouring_in(section))
+    return pos, washed(cols, options.faint)
 
 
 class View:
@@ -81,6 +89,7 @@ class View:
         self.motion: list = []  # per shown layer: its marks as one image, drawn while the camera moves
         self.motion_gen = 0  # counts the view's changes: an image painted for an older one is not sent
         self.motion_thread = None
+        self.motion_key = None  # what the images show (motion.image_key)
         self.dragging = False  # the page was told a live drag is on (live_scene.update_in_place)
 
     # -- the section ---------------------------------------------------------------------
@@ -144,19 +153,20 @@ class View:
         if len(pts):
             d["unattainable"] = sc.add_point_cloud(
                 f"/aeset/L{k}/unattainable", pts.astype(np.float32), UNATTAINABLE.color,
-                point_size=0.5 * r, point_shape="circle", point_shading="flat", visible=False)
+                point_size=DOTS["unattainable"][1] * r, point_shape=DOTS["unattainable"][0], point_shading="flat",
+                visible=False)
         alt = scene.alternate_points(section, lay, k)
         if len(alt):  # another equilibrium found here: a black square just around the marker
             d["alternates"] = sc.add_point_cloud(
                 f"/aeset/L{k}/alternates", (alt + [0.0, 0.0, -0.01]).astype(np.float32), LINE_COLOR,
-                point_size=ALTERNATE_MARK * r, point_shape="square", point_shading="flat")
+                point_size=ALTERNATE_MARK * r, point_shape=DOTS["alternates"][0], point_shading="flat")
         pts, cols, _ = scene.boundary_points(section, lay, k)
         if len(pts):
             pts = pts.copy()
             pts[:, 2] -= 0.02
             d["boundary"] = sc.add_point_cloud(
-                f"/aeset/L{k}/boundary", pts.astype(np.float32), cols, point_size=1.15 * r,
-                point_shape="rounded", point_shading="flat", visible=False)
+                f"/aeset/L{k}/boundary", pts.astype(np.float32), cols, point_size=DOTS["boundary"][1] * r,
+                point_shape=DOTS["boundary"][0], point_shading="flat", visible=False)
 
     def _add_boundaries(self, section: Section, lay, options: ViewOptions) -> None:
         """The section's boundary curves (or a stack's surfaces) as new handles."""
@@ -261,13 +271,10 @@ class View:
         """Layer ``k``'s faint dots for the shown section, colouring and Faint strength (sent only
         when one of them changed, or ``force``: a live step gave the layer new classes)."""
         d, o = self.layers[k], self.options
-        colouring = "class" if o.colouring == "class" or o.colouring not in self.section.data else o.colouring
-        key = (colouring, float(o.faint))
+        key = (o.colouring_in(self.section), float(o.faint))
         if d.get("faint_key") == key and not force:
             return
-        pos, cols = scene.layer_points(self.section, self.layout, k, colouring)
-        a = float(np.clip(o.faint, 0.0, 1.0))
-        cols = np.rint(a * cols + (1.0 - a) * 255.0).astype(np.uint8)
+        pos, cols = faint_dots(self.section, self.layout, k, o)
         pos = (pos - [0.0, 0.0, 0.005]).astype(np.float32)  # under the pick ring and a line
         h = d.get("faint")
         with self.client.atomic():
@@ -281,7 +288,7 @@ class View:
                 if len(pos):
                     d["faint"] = self.client.scene.add_point_cloud(
                         f"/aeset/L{k}/faint", pos, cols, point_size=FAINT_DOT * self.layout.marker_radius,
-                        point_shape="circle", point_shading="flat")
+                        point_shape=DOTS["faint"][0], point_shading="flat")
         d["faint_key"] = key
 
     # -- camera --------------------------------------------------------------------------

@@ -62,13 +62,68 @@ def test_the_marks_follow_the_view_options(ab_section_30x24):
 
 def test_a_square_and_a_circle_cover_what_viser_draws():
     """viser draws a point ``size`` wide 2 sizes across: a square of half-width 1 covers the
-    whole cell of a 2-unit cell, a circle of radius 1 its inscribed disc (pi/4 of it)."""
+    whole cell of a 2-unit cell, a circle of radius 1 its inscribed disc (pi/4 of it), viser's
+    'rounded' dot the unit ball of the 3-norm (area 4 Gamma(4/3)^2 / Gamma(5/3), the area of
+    a p-norm ball, over the cell's 4) and a diamond the 1-norm's (half the cell)."""
+    from math import gamma
+
     sq = motion.coverage(("square", 1.0), 8, 2.0 / 8, 2.0 / 8)
     assert sq.shape == (8, 8) and np.all(sq == 1.0)
     disc = motion.coverage(("circle", 1.0), 8, 2.0 / 8, 2.0 / 8)
     assert disc.mean() == pytest.approx(np.pi / 4, abs=0.02)
+    rounded = motion.coverage(("rounded", 1.0), 8, 2.0 / 8, 2.0 / 8)
+    assert rounded.mean() == pytest.approx(gamma(4 / 3) ** 2 / gamma(5 / 3), abs=0.02)  # 0.883
+    assert motion.coverage(("diamond", 1.0), 16, 2.0 / 16, 2.0 / 16).mean() == pytest.approx(0.5, abs=0.02)
     with pytest.raises(ValueError):
         motion.coverage(("star", 1.0), 8, 0.25, 0.25)
+
+
+def test_the_dots_are_painted_in_the_shapes_sizes_and_colours_the_view_draws(stack_tab):
+    """Each dot cloud the view draws (unattainable, limit boundary, alternates on the highlighted
+    layer; a faint layer's dots) is painted with its point cloud's shape, size and colours."""
+    client, s = stack_tab
+    view, sec, lay = s.view, s.section, s.view.layout
+    with s.lock:
+        view.apply_options(replace(view.options, boundary=True, unattainable=True))
+    o = view.options
+    k0 = o.layer
+    k1 = next(k for k in range(lay.layers) if k != k0)
+    clouds = [(k0, view.layers[k0][key]) for key in ("unattainable", "boundary", "alternates")]
+    clouds.append((k1, view.layers[k1]["faint"]))
+    checked = 0
+    for k, h in clouds:
+        if h is None:
+            continue
+        pts = np.asarray(h.points, float)  # viser keeps a cloud's points in float16: the same to 1e-3
+        got = [(shape, cols) for pos, shape, cols in motion.layer_marks(sec, lay, o, k)
+               if pos.shape == pts.shape and np.allclose(pos[:, :2], pts[:, :2], rtol=0, atol=0.1 * min(lay.spacing))]
+        assert len(got) == 1, (h.name, [m[1] for m in motion.layer_marks(sec, lay, o, k)])
+        shape, cols = got[0]
+        assert shape == (h.point_shape, pytest.approx(h.point_size)), h.name
+        want = np.broadcast_to(np.asarray(h.colors, np.uint8).reshape(-1, 3), cols.shape)
+        assert np.array_equal(cols, want), h.name
+        checked += 1
+    assert checked >= 3  # unattainable, boundary and faint dots at least
+
+
+def test_a_change_the_images_do_not_show_keeps_them(stack_tab):
+    """The images are painted again when what they show changes (the Unattainable option), not
+    for a Curves toggle (the surfaces are no image's)."""
+    client, s = stack_tab
+    view = s.view
+    assert motion.wait(view)
+    handles, gen = list(view.motion), view.motion_gen
+    assert handles
+    with s.lock:
+        view.apply_options(replace(view.options, curves=not view.options.curves))
+    assert motion.wait(view)
+    assert view.motion_gen == gen and len(view.motion) == len(handles)
+    assert all(a is b for a, b in zip(view.motion, handles))
+    with s.lock:
+        view.apply_options(replace(view.options, unattainable=not view.options.unattainable))
+    assert motion.wait(view)
+    assert view.motion_gen > gen and len(view.motion) == len(handles)
+    assert not any(a is b for a, b in zip(view.motion, handles))
 
 
 def test_the_view_keeps_one_hidden_image_per_shown_layer(stack_tab):
