@@ -11,12 +11,15 @@ and each fixed maneuver parameter.  Dragging one:
   (``compute(..., warm_start=shown, multistart=False, boundaries=False)``), applied through the
   state chain (``Chain.step_section``: a new generation, the clicked point kept) and drawn in
   place (``View.update_markers``: markers keep their positions and change class);
-- once no newer target has come for a rest since the last (``rest_after``: the user let go,
-  or paused; viser sends a dragged slider's value at most every 50 ms, and a loaded browser
+- when the user lets go, the page says so (``RELEASE_JS``: the slider and the value it sent
+  last, right after viser's throttle sent it, through the folder's hidden release field) and
+  the exact section at that value follows at once: from the memory or disk cache, else computed
+  with the coarse multi-start and boundary curves (the cold compute's set, ``aeset.engine.warm``),
+  shown, and stored in the cache.  A new target cancels it.  Without that message (keys, a page
+  without the script) the exact section follows once no newer target has come for a rest
+  (``rest_after``: viser sends a dragged slider's value at most every 50 ms, and a loaded browser
   less often, so the rest is ``RHYTHM`` times the drag's usual gap between two messages, at
-  least ``REST``), the exact section at the target follows: from the memory or disk cache, else computed with the coarse multi-start and
-  boundary curves (the cold compute's set, ``aeset.engine.warm``), shown, and stored in the
-  cache.  A new target cancels it.
+  least ``REST``).
 
 A step belongs to the section it was warm-started from: if the chain has moved on when it ends
 (a preset, Compute, an atlas step), it is dropped.
@@ -138,30 +141,48 @@ def describe(values: dict[str, float], key: str | None = None) -> str:
 
 class LiveWorker:
     """One thread per tab: ``request(target)`` replaces the pending target (latest wins);
-    ``step(target, final)`` runs for it, then (if nothing newer waits) the final step."""
+    ``step(target, final)`` runs for it, then (if nothing newer waits) the final step: at once
+    if the target was released (``request(target, final=True)``: the user let go), else after
+    the drag's rest."""
 
     def __init__(self, step, name: str):
         self._step = step
         self._cond = threading.Condition()
         self._pending = None
+        self._last = None  # the last target requested (pending, in a step, or done)
+        self._released = False  # ... and the user let go at it
         self._closed = False
         self.cancel_final = threading.Event()  # set by a new target: the final step gives up
+        self.cancel_step = threading.Event()  # set by a release at a new value: the drag step gives up
         self._thread = threading.Thread(target=self._run, name=f"aeset-live-{name}", daemon=True)
         self._started = False
-        self.steps = self.finals = 0  # steps and final steps run (tests, bench)
+        self.steps = self.finals = self.releases = 0  # steps, final steps run and releases (tests, bench)
         self.idle = threading.Event()
         self.idle.set()
         self._stamp = -math.inf  # time.monotonic() of the last request
         self.gaps: deque = deque(maxlen=GAPS_KEPT)  # the current drag's last gaps between requests (s)
 
-    def request(self, target) -> None:
+    def request(self, target, final: bool = False) -> None:
+        """A new target (a slider message); ``final``: the user let go at it.  A release of the
+        target in hand (the last slider message's value: the page sends its release after it)
+        only ends the rest: its drag step, if one runs, is not cancelled, and the exact step
+        follows it at once (or has already run)."""
         with self._cond:
-            self._pending = target
+            if final:
+                self.releases += 1
+                if target == self._last:
+                    if not self._released:
+                        self._released = True
+                        self._cond.notify()
+                    return
+            self._pending, self._last, self._released = target, target, final
+            if final:
+                self.cancel_step.set()  # the drag step in flight is for an older value
             now = time.monotonic()
             gap = now - self._stamp
             if gap > DRAG_GAP:
                 self.gaps.clear()  # a new drag: its own pace
-            else:
+            elif not final:
                 self.gaps.append(gap)
             self._stamp = now
             self.cancel_final.set()
@@ -174,14 +195,16 @@ class LiveWorker:
     def drop(self) -> None:
         """Forget a waiting target (another selection was shown)."""
         with self._cond:
-            self._pending = None
+            self._pending = self._last = None
             self.cancel_final.set()
+            self.cancel_step.set()
 
     def close(self) -> None:
         with self._cond:
             self._closed = True
             self._pending = None
             self.cancel_final.set()
+            self.cancel_step.set()
             self._cond.notify()
 
     def wait_idle(self, timeout: float = 30.0) -> bool:
@@ -189,12 +212,12 @@ class LiveWorker:
 
     def _take(self, block: bool, rest: bool = False):
         """The pending target (None if none): waiting for one (``block``), or (``rest``) until
-        the drag has rested since the last request (``rest_after``) for a newer one."""
+        the drag has rested since the last request (``rest_after``) or was released."""
         with self._cond:
             while block and self._pending is None and not self._closed:
                 self.idle.set()
                 self._cond.wait()
-            while rest and self._pending is None and not self._closed:
+            while rest and self._pending is None and not self._closed and not self._released:
                 left = self._stamp + rest_after(self.gaps) - time.monotonic()
                 if left <= 0:
                     break
@@ -204,6 +227,7 @@ class LiveWorker:
             target, self._pending = self._pending, None
             if target is not None:
                 self.cancel_final.clear()
+                self.cancel_step.clear()
             return target
 
     def _run(self) -> None:
@@ -212,12 +236,16 @@ class LiveWorker:
             if target is None:
                 return
             while target is not None:
-                self._safe(target, False)
-                newer = self._take(block=False, rest=True)
-                if newer is None and not self._closed:
-                    self._safe(target, True)
-                    newer = self._take(block=False)
-                target = newer
+                if not self._released:  # a drag step, then the rest (or the release) for a newer one
+                    self._safe(target, False)
+                    newer = self._take(block=False, rest=True)
+                    if newer is not None:
+                        target = newer
+                        continue
+                if self._closed:
+                    return
+                self._safe(target, True)
+                target = self._take(block=False)
 
     def _safe(self, target, final: bool) -> None:
         try:
@@ -230,22 +258,81 @@ class LiveWorker:
             self.steps += 1
 
 
+# the page's side of a release: after a mouse (or touch) down on a slider, the mouse up waits for
+# the slider's last value to leave viser's 50 ms throttle (or 60 ms, when none was held back), then
+# names the slider and that value in the Live folder's hidden release field (sent directly, not
+# through the throttle, which keeps one message of all the inputs).  ``sendMessage`` is wrapped by a
+# property: viser assigns it anew on each connection.
+RELEASE_WAIT_MS = 60
+RELEASE_JS = """(function release(n) {
+  const m = window.__viserMutable;
+  if (!m || typeof m.sendMessage !== "function") { if (n < 300) setTimeout(() => release(n + 1), 100); return; }
+  const R = window.__aesetRelease = window.__aesetRelease || {field: null, count: 0, sent: 0};
+  R.field = %r;
+  if (R.installed) return;
+  R.installed = true;
+  const last = {};  // slider id -> the last value sent for it
+  let real = m.sendMessage, down = null, held = null, timer = null;
+  const name = (id) => {
+    clearTimeout(timer); held = null;
+    if (!(id in last) || !R.field) return;
+    R.sent++;
+    real({type: "GuiUpdateMessage", uuid: R.field, updates: {value: id + " " + last[id] + " " + (++R.count)}});
+  };
+  const wrapped = (msg) => {
+    real(msg);
+    if (msg && msg.type === "GuiUpdateMessage" && msg.uuid !== R.field && msg.updates && typeof msg.updates.value === "number") {
+      last[msg.uuid] = msg.updates.value;
+      if (held === msg.uuid) name(msg.uuid);
+    }
+  };
+  Object.defineProperty(m, "sendMessage", {get: () => wrapped, set: (f) => { real = f; }, configurable: true});
+  const press = (e) => { const el = e.target && e.target.closest ? e.target.closest(".mantine-Slider-root") : null; down = el ? el.id : null; };
+  const lift = () => { if (!down) return; held = down; down = null; clearTimeout(timer); timer = setTimeout(() => name(held), %d); };
+  addEventListener("mousedown", press, true); addEventListener("touchstart", press, true);
+  addEventListener("mouseup", lift, true); addEventListener("touchend", lift, true);
+})(0);"""
+
+
 class LivePanel:
-    """The Live folder: one slider per ``Control`` of the shown section."""
+    """The Live folder: one slider per ``Control`` of the shown section, and the hidden field the
+    page names a released slider in (``RELEASE_JS``)."""
 
     def __init__(self, gui):
         self.gui = gui
         self.folder = gui.add_folder("Live", order=FOLDER_ORDER, expand_by_default=False)
         with self.folder:
             self.h_note = gui.add_html("")
+            self.h_release = gui.add_text("live release", "", visible=False)
         self.sliders: dict[str, object] = {}
         self._key: tuple = ()
+        self._on_release = None
+        self.h_release.on_update(self._released)
+        from viser import _messages
 
-    def set_controls(self, items: list[Control], on_change) -> None:
+        gui._websock_interface.queue_message(_messages.RunJavascriptMessage(
+            source=RELEASE_JS % (self.h_release._impl.uuid, RELEASE_WAIT_MS)))
+
+    def _released(self, event) -> None:
+        """The page's release message: 'slider-id value count'."""
+        if getattr(event, "client", None) is None or self._on_release is None:
+            return
+        parts = str(self.h_release.value).split()
+        by_id = {h._impl.uuid: k for k, h in self.sliders.items()}
+        try:
+            key, value = by_id.get(parts[0]), float(parts[1])
+        except (IndexError, ValueError):
+            return
+        if key is not None:
+            self._on_release(key, value)
+
+    def set_controls(self, items: list[Control], on_change, on_release=None) -> None:
         """Sliders for ``items`` (rebuilt only when their set or ranges change; else moved to the
-        values); ``on_change(key, value)`` runs on a user's move."""
+        values); ``on_change(key, value)`` runs on a user's move, ``on_release(key, value)`` when
+        the user lets go of a slider."""
         from .panel import user
 
+        self._on_release = on_release
         key = tuple((c.key, c.lo, c.hi, c.step) for c in items)
         if key == self._key:
             for c in items:
@@ -266,4 +353,4 @@ class LivePanel:
                                "<small>Live sliders need a 2-D section computed from a spec.</small>")
 
 
-__all__ = ["Control", "LivePanel", "LiveWorker", "controls", "describe", "live_spec", "rest_after"]
+__all__ = ["RELEASE_JS", "Control", "LivePanel", "LiveWorker", "controls", "describe", "live_spec", "rest_after"]

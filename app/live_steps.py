@@ -48,13 +48,21 @@ class LiveSteps:
                 base, items = None, []
         self.live_base = base if items else None
         self.live_values = {c.key: c.value for c in items}
-        self.live_panel.set_controls(items, self.live_set)
+        self.live_panel.set_controls(items, self.live_set, self.live_release)
         if items and self.view.layout is not None:
             keep_programs(self.view)
 
     @guarded
     def live_set(self, key: str, value: float) -> str:
         """A live slider moved to ``value`` (display units): the section follows (``app/live.py``)."""
+        return self._live_target(key, value, False)
+
+    @guarded
+    def live_release(self, key: str, value: float) -> str:
+        """The user let go of a live slider at ``value``: its exact section, at once."""
+        return self._live_target(key, value, True)
+
+    def _live_target(self, key: str, value: float, final: bool) -> str:
         with self.lock:
             if self.live_base is None or key not in self.live_values:
                 raise SpecError(f"no live slider {key!r} for the section shown")
@@ -62,7 +70,7 @@ class LiveSteps:
                 raise SpecError(f"{key}: the value must be finite")
             self.live_values[key] = float(value)
             self.jobs.stop()  # whatever was computing belongs to an older choice
-            self.live_worker.request((dict(self.live_values), key, self.live_token))
+            self.live_worker.request((dict(self.live_values), key, self.live_token), final)
             return self.message
 
     def live_wait(self, timeout: float = 30.0) -> bool:
@@ -90,7 +98,8 @@ class LiveSteps:
             else:  # a drag step: no multi-start, curves or (unless a level colours the markers) point analysis
                 ac = resolve_aircraft(spec, loaded=self.live_aircraft)
                 sec = app.limited(lambda: compute(spec, aircraft=ac, warm_start=shown, multistart=False,
-                                                  boundaries=False, point_analysis=analysis))
+                                                  boundaries=False, point_analysis=analysis,
+                                                  cancel=self.live_worker.cancel_step), self.live_worker.cancel_step)
         except Cancelled:
             return
         except AesetError as e:
@@ -99,8 +108,9 @@ class LiveSteps:
                     self.say(f"{describe(values, key)}: {str(e).splitlines()[0]}", error=True)
             return
         with self.lock:
-            if token != self.live_token or not self.chain.current(needs) or (final and cancel.is_set()):
-                return  # another selection meanwhile, or a newer target than this exact section
+            stale = cancel.is_set() if final else self.live_worker.cancel_step.is_set()
+            if token != self.live_token or not self.chain.current(needs) or stale:
+                return  # another selection meanwhile, or a newer target than this exact section (or a release)
             self._show_step(sec, spec, values, key, final, hit)
             needs = self.chain.identity("section")
         if final and not hit:

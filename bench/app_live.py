@@ -33,6 +33,7 @@ from __future__ import annotations
 import argparse
 import json
 import logging
+import math
 import os
 import statistics
 import sys
@@ -124,9 +125,10 @@ def record_requests(worker) -> list:
     """The time.monotonic() of each slider message the tab's LiveWorker gets from now on."""
     stamps, request = [], worker.request
 
-    def recorded(target):
-        stamps.append(time.monotonic())
-        request(target)
+    def recorded(target, final=False):
+        if not final:  # a slider message (a release is the page's own, app/live.py RELEASE_JS)
+            stamps.append(time.monotonic())
+        request(target, final)
 
     worker.request = recorded
     return stamps
@@ -155,6 +157,34 @@ def record_steps(session) -> dict:
 
     session.live_worker._step, session._show_step = timed, drawn
     return out
+
+
+def record_release_path(session) -> dict:
+    """The server's side of each release from now on: the time.monotonic() of the page's release
+    message (app/live.py RELEASE_JS) and of each exact section handed to the scene (the end of
+    ``_show_step`` for a final step: the scene messages are queued then)."""
+    out = {"release": [], "ready": []}
+    request, show = session.live_worker.request, session._show_step
+
+    def released(target, final=False):
+        if final:
+            out["release"].append(time.monotonic())
+        return request(target, final)
+
+    def shown(*a, **k):
+        try:
+            return show(*a, **k)
+        finally:
+            if a[4] if len(a) > 4 else k.get("final"):
+                out["ready"].append(time.monotonic())
+
+    session.live_worker.request, session._show_step = released, shown
+    return out
+
+
+def release_to_ready(path) -> list:
+    """ms from each release to the next exact section handed to the scene (NaN: none came)."""
+    return [1e3 * (next((t for t in path["ready"] if t >= r), math.nan) - r) for r in path["release"]]
 
 
 def pct(xs, q):
@@ -278,6 +308,7 @@ def main(argv=None) -> int:
         time.sleep(1.0)  # the folder's opening animation
         stamps = record_requests(s.live_worker)
         step_ms = record_steps(s)
+        path = record_release_path(s)
         h = s.live_panel.sliders[args.slider]
         uuid = h._impl.uuid
         page.locator(f"[id='{uuid}']").scroll_into_view_if_needed()
@@ -353,6 +384,10 @@ def main(argv=None) -> int:
                   f"CPU ms median {statistics.median(x[1] for x in xs):.0f}" if k != "draw" else
                   f"server drawing a step (chain, scene, panel): {len(xs)}, wall ms median "
                   f"{statistics.median(x[0] for x in xs):.0f}, CPU ms median {statistics.median(x[1] for x in xs):.0f}")
+    server_release = release_to_ready(path)
+    srv = _median(server_release)
+    print(f"server: {len(path['release'])} releases from the page, release -> exact section handed to the scene "
+          f"median {srv[0]:.0f} ms ({srv[2]} without), each {[round(x) for x in server_release]}")
     if live_state:
         print("the page's live script:", live_state)
     mine = [r for r in rows if r["way"] == "now"] or rows  # the aims: the explorer's own way
@@ -380,7 +415,8 @@ def main(argv=None) -> int:
         print("session error:", session_error)
     print(json.dumps({"drags": rows, "updates_per_s": round(rate, 2), "release_to_final_ms_median": round(rel[0], 1),
                       "drags_without_final": rel[2], "release_to_curves_ms_median": round(rel_curves[0], 1),
-                      "message_gap_ms_median": round(gaps[0], 1), "message_gap_ms_p90": round(gaps[1], 1),
+                      "message_gap_ms_median": round(gaps[0], 1),
+                      "server_release_to_ready_ms_median": round(srv[0], 1), "server_releases": len(path["release"]), "message_gap_ms_p90": round(gaps[1], 1),
                       "server_errors": len(errors.records) + bool(session_error), "live_steps": steps, "exact_steps": finals,
                       "page": {k: round(v, 3) for k, v in pace.items()}, "idle": args.idle, "settle_ms": args.settle,
                       "ways": {w: {k: round(v, 3) for k, v in b.items()} for w, b in by_way.items()},

@@ -264,12 +264,12 @@ class Grid:
         self.lower = np.min([p.lower for p in self.problems], axis=0)
         self.upper = np.max([p.upper for p in self.problems], axis=0)
         self.range = self.problems[0].range
-        self.record_jacobians = self.batch_conditions = warm
+        self.warm = warm
 
     def solve(self, idx: np.ndarray, z0: np.ndarray | None, options: TrimOptions, jacobian_inverse=None):
         """Trim grid points idx from seeds z0 (or default guesses), stepping with the inverse
         Jacobians ``jacobian_inverse`` while they contract (``engine/reuse.py``); returns a dict of arrays."""
-        if self.batch_conditions and np.unique(self.group[idx]).size > 1:
+        if self.warm and np.unique(self.group[idx]).size > 1:
             return solve_over(self, idx, z0, options, jacobian_inverse)
         out = None
         for g in np.unique(self.group[idx]):
@@ -278,7 +278,7 @@ class Grid:
             seeds = None if z0 is None else z0[sel]
             b = prob.solve(self.y[idx[sel]], seeds, options, linearize_result=False,
                            jacobian_inverse=None if jacobian_inverse is None else jacobian_inverse[sel],
-                           record_jacobian=self.record_jacobians)
+                           record_jacobian=self.warm)
             if out is None:
                 out = {k: np.empty((idx.size,) + v.shape[1:], v.dtype) for k, v in fields(b).items()}
             for k, v in fields(b).items():
@@ -361,7 +361,7 @@ def _assemble(grid: Grid, st: State, ac: Aircraft, spec: SectionSpec, alternates
     lin = empty_linearization(P, n, m)
     att = np.flatnonzero(st.status == ATTAINABLE)
     x[att], u[att] = st.z[att, :n], st.z[att, n:]
-    linearise_points(grid, lin, att, x, u, point_analysis, over_conditions=grid.batch_conditions)
+    linearise_points(grid, lin, att, x, u, point_analysis)
     shape = grid.shape
     data = {
         "x": x.reshape(shape + (n,)), "u": u.reshape(shape + (m,)),

@@ -185,7 +185,7 @@ def solve_together(grid, jobs) -> list[dict]:
     the solves advanced together so that they share model calls (``engine/lockstep.py``: the same
     results).  Grids solved with kept Jacobians or in one batch over their flight conditions (a
     warm start's) solve one job after the other."""
-    if grid.record_jacobians or grid.batch_conditions:
+    if grid.warm:
         return [grid.solve(idx, None, opts) if idx.size else {} for idx, opts in jobs]
     ls = Lockstep()
     out = []

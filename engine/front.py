@@ -59,11 +59,11 @@ def record(grid, st, tries: dict | None, skipped: np.ndarray) -> dict | None:
     failed, seeds = failed[front], seeds[front]
     count = np.zeros(failed.size, dtype=np.int16)
     if tries is not None and skipped.size:
-        old = {int(p): i for i, p in enumerate(tries["points"])}
-        for n, p in enumerate(failed):
-            i = old.get(int(p))
-            if i is not None and p in skipped:
-                seeds[n], count[n] = tries["seeds"][i], tries["skipped"][i] + 1
+        # the failed points left out this step (``unchanged`` takes them from ``tries``, whose
+        # points are sorted): their entries there
+        n = np.flatnonzero(np.isin(failed, skipped))
+        i = np.searchsorted(tries["points"], failed[n])
+        seeds[n], count[n] = tries["seeds"][i], tries["skipped"][i] + 1
     return {"points": failed, "seeds": seeds, "skipped": count} if failed.size else None
 
 

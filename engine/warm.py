@@ -106,7 +106,7 @@ def solve_over(grid, idx: np.ndarray, z0, options, jacobian_inverse=None) -> dic
     from .flood import fields
 
     return fields(problem_over(grid, idx).solve(grid.y[idx], z0, options, linearize_result=False, jacobian_inverse=jacobian_inverse,
-                             record_jacobian=grid.record_jacobians))
+                             record_jacobian=grid.warm))
 
 
 def warm_fill(grid, st, warm, options, progress, alternates: list, flood, multistart_points,
@@ -121,7 +121,7 @@ def warm_fill(grid, st, warm, options, progress, alternates: list, flood, multis
     check_compatible(grid, warm)
     points = np.arange(grid.P)
     idx, seeds, jac = warm_seeds(grid, warm)
-    if not (grid.record_jacobians and grid.batch_conditions):
+    if not grid.warm:
         raise ValueError("warm_fill needs a warm start's grid: Grid(spec, aircraft, warm=True)")
     st.keep_jacobians()
     if idx.size:
@@ -196,15 +196,14 @@ def point_analysis_data(sec, spec, aircraft) -> dict:
     return {k: v.reshape(grid.shape + v.shape[1:]) for k, v in lin.items()}
 
 
-def linearise_points(grid, lin: dict, att: np.ndarray, x: np.ndarray, u: np.ndarray, point_analysis: bool,
-                     over_conditions: bool = False) -> None:
+def linearise_points(grid, lin: dict, att: np.ndarray, x: np.ndarray, u: np.ndarray, point_analysis: bool) -> None:
     """``fill_linearization`` of the grid points ``att`` (flat; x, u (P, n), (P, m)) into ``lin``:
-    per flight condition, or (``over_conditions`` without ``point_analysis``: a warm start's drag
-    step, A, eigenvalues and classes only) in one batch over all of them, as ``solve_over`` solves them."""
+    per flight condition, or (a warm start's grid without ``point_analysis``: a drag step, A,
+    eigenvalues and classes only) in one batch over all of them, as ``solve_over`` solves them."""
     from .linearise import fill_linearization
 
     groups = np.unique(grid.group[att])
-    if groups.size > 1 and over_conditions and not point_analysis:
+    if groups.size > 1 and grid.warm and not point_analysis:
         fill_linearization(lin, att, problem_over(grid, att), x[att], u[att], point_analysis=False)
         return
     for g in groups:

@@ -771,7 +771,7 @@ def test_a_live_drag_changes_the_markers_and_ends_on_the_exact_section(tab):
     y = box["y"] + box["height"] / 2
     px = lambda v: box["x"] + (v - lo) / (hi - lo) * box["width"]  # noqa: E731
     before = scene_png(tab)
-    steps = s.live_worker.steps
+    steps, releases = s.live_worker.steps, s.live_worker.releases
     start = float(h.value)
     tab.page.mouse.move(px(start), y)
     tab.page.mouse.down()
@@ -785,6 +785,8 @@ def test_a_live_drag_changes_the_markers_and_ends_on_the_exact_section(tab):
     assert final < start - 0.03, (start, final)
     assert s.live_values["x_cg"] == pytest.approx(final, abs=1e-9)
     assert s.live_worker.steps > steps
+    # the page said the user let go (app/live.py RELEASE_JS), naming the final value
+    assert s.live_worker.releases == releases + 1
     assert not s.error, s.message
     sec = s.section
     assert s.section_source == f"exact x_cg {final:.6g}"

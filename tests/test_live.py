@@ -191,19 +191,24 @@ def test_a_warm_start_over_many_flight_conditions_is_one_batch_with_the_same_tri
     points in one Newton batch (``warm.solve_over``, ``TrimProblem.over``) instead of one batch per
     condition: the same trims, point by point.  Its drag and exact steps give the cold labels."""
     from aeset.engine.compute import Grid, resolve_aircraft
-    from aeset.engine.warm import solve_over
+    from aeset.engine.flood import fields
 
     alt = SectionSpec("f16-sl", "reduced", ("alpha", "beta", "omega_v"),
                       (AxisSpec("alpha", -10 * DEG, 45 * DEG, 16), AxisSpec("altitude", 0.0, 12000.0, 6)),
                       fixed=(("beta", 0.0), ("omega_v", 0.0)), mach=0.4)
     prev = compute(alt, boundaries=False)
     spec = replace(alt, x_cg=0.31)
-    grid = Grid(spec, resolve_aircraft(spec))
-    grid.record_jacobians = True
+    grid = Grid(spec, resolve_aircraft(spec), warm=True)
     idx = np.flatnonzero(np.all(np.isfinite(prev.seeds), axis=1))
     assert np.unique(grid.group[idx]).size == 6
-    per_condition = grid.solve(idx, prev.seeds[idx], spec.options)  # a cold grid's: one batch each
-    one = solve_over(grid, idx, prev.seeds[idx], spec.options)
+    per_condition = {}  # a cold grid's way: one Newton batch per condition (with the inverses kept)
+    for g in np.unique(grid.group[idx]):
+        sel = np.flatnonzero(grid.group[idx] == g)
+        b = fields(grid.problems[g].solve(grid.y[idx[sel]], prev.seeds[idx[sel]], spec.options,
+                                          linearize_result=False, record_jacobian=True))
+        for k, v in b.items():
+            per_condition.setdefault(k, np.empty((idx.size,) + v.shape[1:], v.dtype))[sel] = v
+    one = grid.solve(idx, prev.seeds[idx], spec.options)  # a warm grid's: one batch over them all
     for k in ("status", "converged", "iterations", "limit"):
         np.testing.assert_array_equal(one[k], per_condition[k], err_msg=k)
     np.testing.assert_allclose(one["z"], per_condition["z"], rtol=0, atol=1e-12)

@@ -175,6 +175,74 @@ def test_a_slow_drag_starts_no_exact_step_before_it_ends(monkeypatch):
     assert [t for t, final in seen if not final] == list(range(1, 8)), seen
 
 
+def test_a_release_starts_the_exact_step_at_once(monkeypatch):
+    """The page's release message (``request(target, final=True)``): with a rest of 5 s, the exact
+    step follows the drag step at once; a release of the value whose drag step is computing does
+    not cancel that step, and the exact step follows it; a release at a new value runs no drag step."""
+    monkeypatch.setattr(live, "REST", 5.0)
+    monkeypatch.setattr(live, "REST_MAX", 5.0)
+    seen, gate, started = [], threading.Event(), threading.Event()
+
+    def step(target, final):
+        seen.append((target, final, w.cancel_final.is_set()))
+        if target == 1 and not final:
+            started.set()
+            gate.wait(10)
+
+    w = LiveWorker(step, "test")
+    t0 = time.monotonic()
+    w.request(1)
+    assert started.wait(10)
+    w.request(1, final=True)  # let go at the value being computed
+    gate.set()
+    assert w.wait_idle(10)
+    w.request(2, final=True)  # a click on the track: released at once
+    assert w.wait_idle(10)
+    took = time.monotonic() - t0
+    assert [(t, f) for t, f, _ in seen] == [(1, False), (1, True), (2, True)], seen
+    assert not any(c for t, f, c in seen if f)  # no exact step started cancelled
+    assert took < 4.0, took  # neither waited for the 5 s rest
+    assert w.releases == 2
+    # a release at another value than the drag step computing: that step is told to give up
+    gave_up, gate2, started2 = [], threading.Event(), threading.Event()
+
+    def slow(target, final):
+        seen.append((target, final, False))
+        if target == 3 and not final:
+            started2.set()
+            gate2.wait(10)
+            gave_up.append(w.cancel_step.is_set())
+    w._step = slow
+    w.request(3)
+    assert started2.wait(10)
+    w.request(4, final=True)
+    gate2.set()
+    assert w.wait_idle(10)
+    w.close()
+    assert gave_up == [True] and seen[-2:] == [(3, False, False), (4, True, False)], seen
+
+
+def test_the_page_names_the_released_slider_and_its_last_value():
+    """``RELEASE_JS``: the release message names the slider and the value it sent last, after
+    that message (the page's side is exercised by the browser's live test); the panel parses it."""
+    assert "GuiUpdateMessage" in live.RELEASE_JS and ".mantine-Slider-root" in live.RELEASE_JS
+    got = []
+
+    class Handle:
+        def __init__(self, uuid, value=""):
+            self._impl = type("I", (), {"uuid": uuid})()
+            self.value = value
+
+    panel = live.LivePanel.__new__(live.LivePanel)
+    panel.sliders = {"x_cg": Handle("s-1"), "mach": Handle("s-2")}
+    panel._on_release = lambda k, v: got.append((k, v))
+    event = type("E", (), {"client": object()})()
+    for text in ("s-2 0.43 1", "s-1 0.305 2", "unknown 1 3", "s-1 nan-ish 4", "", "s-1"):
+        panel.h_release = Handle("r", text)
+        panel._released(event)
+    assert got == [("mach", 0.43), ("x_cg", 0.305)]
+
+
 def _free_port():
     with socket.socket() as s:
         s.bind(("127.0.0.1", 0))
