@@ -69,9 +69,12 @@ def calibrated_airspeed_fps(mach, pressure_psf):
 
     m = np.asarray(mach, dtype=float)
     sub = pressure_psf * ((1.0 + 0.2 * m * m) ** 3.5 - 1.0)
-    with np.errstate(invalid="ignore", divide="ignore"):
-        sup = pressure_psf * (166.92158 * m ** 7 / (7.0 * m * m - 1.0) ** 2.5 - 1.0)
-    qc = np.where(m < 1.0, sub, sup)
+    if np.all(m < 1.0):   # subsonic only: the Rayleigh branch would not be picked
+        qc = sub
+    else:
+        with np.errstate(invalid="ignore", divide="ignore"):
+            sup = pressure_psf * (166.92158 * m ** 7 / (7.0 * m * m - 1.0) ** 2.5 - 1.0)
+        qc = np.where(m < 1.0, sub, sup)
     # invert the pitot relation at sea-level conditions: subsonic form, then Rayleigh above Mach 1
     v_sub = A_SL * np.sqrt(5.0 * ((qc / P_SL + 1.0) ** (1.0 / 3.5) - 1.0))
     m_cal = v_sub / A_SL

@@ -160,9 +160,9 @@ class Component:
             out = self.gain(env) * self.table(env) * x
         elif k == "aerosurface_scale":
             out = self._scale(np.asarray(x, dtype=float)) * self.gain(env)
-        elif k == "kinematic":
+        elif k == "kinematic":   # np.clip's values (min of max), without its Python wrapper
             y = x * self.detents[-1] if self.scale else x
-            out = np.clip(y, self.detents[0], self.detents[-1])
+            out = np.minimum(np.maximum(y, self.detents[0]), self.detents[-1])
         elif k == "actuator":
             out = x + self.bias
         elif k in ("lag_filter", "sensor"):
@@ -181,7 +181,7 @@ class Component:
         else:
             out = self.function(env)
         if self.clip is not None:
-            out = np.clip(out, self.clip[0](env), self.clip[1](env))
+            out = np.minimum(np.maximum(out, self.clip[0](env)), self.clip[1](env))
         return out
 
     def _scale(self, x):

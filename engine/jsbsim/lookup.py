@@ -18,6 +18,10 @@ import numpy as np
 
 _SHARED: dict = {}
 _FINE_MAX = 1 << 16   # cells of the search grid; breakpoints finer than this fall back to searchsorted
+# a batch of at most this many points reads banked tables together (lookup.Bank); a larger one
+# table by table: the per-call saving is then small, and the (T, N) blocks leave the cache
+# (jsbsim:f16, one process: 0.5 ms less a call at 9 rows, 10 % more at 9000)
+BANK_ROWS = 600
 
 
 class Breaks:
@@ -113,7 +117,7 @@ class Table:
     row = 0
 
     def __call__(self, *keys, env=None):
-        if self.bank is not None and env is not None:
+        if self.bank is not None and env is not None and env.n <= BANK_ROWS:
             vals, cells = self.bank.read(keys, env)
             v = vals[self.row]
         elif self.smooth is not None:
