@@ -83,12 +83,14 @@ def empty_linearization(N: int, n: int, m: int) -> dict[str, np.ndarray]:
 
 
 def fill_linearization(out: dict, idx: np.ndarray, problem: "TrimProblem", x: np.ndarray, u: np.ndarray,
-                       *, point_analysis: bool = True) -> None:
+                       *, point_analysis: bool = True, modes: bool = True) -> None:
     """Linearise the equilibria (x, u) and write A, B, eigen-decomposition, class and the
     breakpoint flag into rows idx of ``out`` (from ``empty_linearization``).  Without
     ``point_analysis`` only A (``state_matrix``: the same central differences over the states
     alone), the eigenvalues and the class (a live drag step, which shows the class): B, the
-    eigenvectors, mode names, participation, levels and breakpoint flag stay unset."""
+    eigenvectors, mode names, participation, levels and breakpoint flag stay unset.  Without
+    ``modes`` the mode names, participation factors and levels stay unset (a ``TrimBatch``
+    keeps none of them)."""
     if not point_analysis:
         A = state_matrix(problem, x, u)
         w = np.linalg.eigvals(A)
@@ -99,8 +101,9 @@ def fill_linearization(out: dict, idx: np.ndarray, problem: "TrimProblem", x: np
     w, v = np.linalg.eig(A)
     out["A"][idx], out["B"][idx], out["eigenvalues"][idx], out["eigenvectors"][idx] = A, B, w, v
     out["stability"][idx] = classify(w)
-    for key, arr in point_arrays(problem, x, u, w, v).items():
-        out[key][idx] = arr
+    if modes:
+        for key, arr in point_arrays(problem, x, u, w, v).items():
+            out[key][idx] = arr
     flag = nonsmooth(A, Ap, Am)
     k = np.flatnonzero(flag)
     if k.size:

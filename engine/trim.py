@@ -368,7 +368,7 @@ class TrimProblem:
         lin = empty_linearization(N, n, m)
         att = np.flatnonzero(r["status"] == ATTAINABLE)
         if linearize_result and att.size:
-            fill_linearization(lin, att, self.at(att), x[att], u[att])
+            fill_linearization(lin, att, self.at(att), x[att], u[att], modes=False)   # the batch keeps no mode names
         return TrimBatch(self.system, self.constraint_names, y, x, u, r["status"], r["limit"], r["limit_side"],
                          r["limit_value"], r["iterations"], r["residual_norm"], lin["A"], lin["B"],
                          lin["eigenvalues"], lin["eigenvectors"], lin["stability"], r["converged"], lin["nonsmooth"],
