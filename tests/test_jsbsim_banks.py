@@ -71,3 +71,20 @@ def test_one_airspeed_evaluated_once_gives_the_same_loads():
     for x, y in zip(one, mixed):
         assert x.shape == (n,)
         assert np.array_equal(x, y[:n])
+
+
+def test_a_table_at_one_key_remembers_the_value_of_that_key_only():
+    """Single keys (a float, a 0-d or a one-element array: the reduced system's Mach, the
+    ground-effect height) are looked up once per table; each key and shape keeps its own value."""
+    from aeset.engine.jsbsim.lookup import Table
+
+    rng = np.random.default_rng(5)
+    bps = [np.array([0.0, 0.3, 0.6, 1.2]), np.array([-1.0, 0.0, 2.0])]
+    data = rng.normal(size=(4, 3))
+    t, fresh = Table(bps, data), Table(bps, data)
+    for a, b in rng.uniform(-0.5, 2.5, (50, 2)):
+        for keys in ((a, b), (np.float64(a), b), (np.array([a]), np.array([b])), (np.array(a), np.array(b))):
+            v1, v2 = t(*keys), t(*keys)   # the second from the memo
+            ref = fresh._value(keys, None)
+            assert np.array_equal(v1, ref) and np.array_equal(v2, ref) and np.shape(v2) == np.shape(ref)
+    assert t(0.1, 0.5) != t(0.2, 0.5)

@@ -22,6 +22,8 @@ _FINE_MAX = 1 << 16   # cells of the search grid; breakpoints finer than this fa
 # table by table: the per-call saving is then small, and the (T, N) blocks leave the cache
 # (jsbsim:f16, one process: 0.5 ms less a call at 9 rows, 10 % more at 9000)
 BANK_ROWS = 600
+MEMO_SIZE = 256   # single-key values a table remembers (Table.memo), then it starts afresh
+_SCALARS = (float, int, np.float64)
 
 
 class Breaks:
@@ -115,8 +117,23 @@ class Table:
     ext: tuple = ()
     bank = None   # the Bank this table is read with (set by Bank), and its row there
     row = 0
+    memo = None   # values at single keys (a flight condition's Mach, altitude, a lever): {keys: value}
 
     def __call__(self, *keys, env=None):
+        if all(type(k) in _SCALARS or (type(k) is np.ndarray and k.size == 1) for k in keys):
+            # one value for the whole batch (the reduced system's Mach, the ground-effect height):
+            # the same keys give the same value, looked up once
+            sig = tuple((k.item(), k.ndim) if type(k) is np.ndarray else (float(k), type(k)) for k in keys)
+            memo = self.memo
+            if memo is None or len(memo) > MEMO_SIZE:
+                memo = self.memo = {}
+            v = memo.get(sig)
+            if v is None:
+                v = memo[sig] = self._value(keys, env)
+            return v
+        return self._value(keys, env)
+
+    def _value(self, keys, env):
         if self.bank is not None and env is not None and env.n <= BANK_ROWS:
             vals, cells = self.bank.read(keys, env)
             v = vals[self.row]
