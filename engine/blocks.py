@@ -27,10 +27,18 @@ def same_blocks(B: int, equal: list[list[int]]) -> tuple[np.ndarray, np.ndarray]
     return keep, pos[col]
 
 
-def loads_blocks(forces, x: np.ndarray, u: np.ndarray, B: int, equal: list[list[int]]):
+def loads_blocks(forces, x: np.ndarray, u: np.ndarray, B: int, equal: list[list[int]], tail: int = 0):
     """``forces(x, u, rows)`` evaluated on the rows of the blocks kept by ``same_blocks`` and
-    spread back to every row: a tuple of (N B,) arrays."""
+    spread back to every row: a tuple of (N B + tail,) arrays.  The last ``tail`` rows are no
+    block's (rows riding along, ``engine/lockstep.py``): evaluated as they are."""
     keep, col = same_blocks(B, equal)
-    rows = np.arange(x.shape[0]).reshape(-1, B)[:, keep].ravel()
+    n = x.shape[0] - tail
+    rows = np.arange(n).reshape(-1, B)[:, keep].ravel()
+    if tail:
+        rows = np.concatenate([rows, np.arange(n, n + tail)])
     parts = forces(x[rows], u[rows], rows)
-    return tuple(np.broadcast_to(p, rows.shape).reshape(-1, keep.size)[:, col].ravel() for p in parts)
+    m = rows.size - tail
+    out = tuple(np.broadcast_to(p, rows.shape)[:m].reshape(-1, keep.size)[:, col].ravel() for p in parts)
+    if not tail:
+        return out
+    return tuple(np.concatenate([o, np.broadcast_to(p, rows.shape)[m:]]) for o, p in zip(out, parts))

@@ -292,15 +292,16 @@ class TrimProblem:
         zz[:, idx + 1, idx] += h
         rows = self.at(np.repeat(np.arange(N), k + 1), bounds=False)
         args = (zz.reshape(N * (k + 1), k), np.repeat(y, k + 1, axis=0))
+        tail = 0
         if extra is not None:
             if self.points is not None:
                 raise ValueError("extra rows need a problem of one flight condition")
-            args = (np.concatenate([args[0], extra[0]]), np.concatenate([args[1], extra[1]]))
-        elif isinstance(rows.dyn, Dynamics) and type(self).residual is TrimProblem.residual:
+            args, tail = (np.concatenate([args[0], extra[0]]), np.concatenate([args[1], extra[1]])), extra[0].shape[0]
+        if isinstance(rows.dyn, Dynamics) and type(self).residual is TrimProblem.residual:
             # theta's and phi's rows have the point's build-up inputs: their loads are copied (engine/blocks.py)
             free = [0] + [j + 1 for j, s in enumerate(self.system.states) if s not in LOADS_STATES]
             if len(free) > 1:
-                args += ((k + 1, [free]),)
+                args += ((k + 1, [free], tail),)
         R_all = rows.residual(*args)
         R = R_all[:N * (k + 1)].reshape(N, k + 1, k)
         F = R[:, 0, :]
