@@ -92,14 +92,21 @@ LIVE_JS = """(function live(n) {
     });
     return h;
   };
-  const ch = new MessageChannel();  // after React's own task (it schedules its commit from a microtask, then a MessageChannel task)
-  ch.port1.onmessage = () => { if (st.enabled && st.dragging) one(); else orig(); };
+  // after React's own task (it schedules its commit from a microtask, then a MessageChannel task):
+  // one frame at the next animation frame, unless react-three-fiber drew one since the batch
+  // (it asks for a frame when React commits changed props; a second request would draw two)
+  let drawn = 0, at = -1;
+  const ch = new MessageChannel();
+  ch.port1.onmessage = () => {
+    if (!(st.enabled && st.dragging)) { orig(); return; }
+    requestAnimationFrame(() => { if (drawn === at) one(); });
+  };
   const later = () => queueMicrotask(() => ch.port2.postMessage(0));
   const request = function () {
     if (draining) return;  // requests of the messages being applied: the frame after the commit is asked for below
     if (!st.enabled || !st.dragging) return orig.apply(this, arguments);
     if (m.messageQueue.length && m.getRenderRequestState === "ready" && m.drainMessageQueue) {
-      before = signature(); tries = TRIES;
+      before = signature(); tries = TRIES; at = drawn;
       draining = true;
       try { m.drainMessageQueue(); } finally { draining = false; }
       st.applied++;
@@ -125,6 +132,7 @@ LIVE_JS = """(function live(n) {
   const prev = m.scene.onBeforeRender;
   m.scene.onBeforeRender = function (renderer, scene, camera) {
     install();
+    drawn++;
     if (st.enabled && st.dragging) st.frames++;
     if (before !== null) {  // the frame after a drag step's batch: does it show the batch?
       if (signature() !== before) { st.shown++; before = null; }

@@ -410,7 +410,7 @@ def main(argv=None) -> int:
         for name, ms, n in trace:
             print(f"  {ms:8.0f} {n:6d}  {name}")
     for e in errors.records[:5]:
-        print("server error:", e.splitlines()[0])
+        print("server error:", e.splitlines()[0], "...", " / ".join(ln.strip() for ln in e.splitlines()[-4:]))
     if session_error:
         print("session error:", session_error)
     print(json.dumps({"drags": rows, "updates_per_s": round(rate, 2), "release_to_final_ms_median": round(rel[0], 1),
