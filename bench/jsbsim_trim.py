@@ -10,7 +10,8 @@ Grid: 20 altitudes 1..10 km x 20 Mach numbers 0.35..0.8, wings level, gamma = 0,
    with the JSBSim oracle as the model (its FCS off, given aeset's steady FCS outputs, as in
    tests/test_jsbsim.py), no eigenvalues.
 Prints the times, the ratios and the agreement (alpha, elevator, thrust), then the time of a
-40 x 40 reduced alpha x beta section of jsbsim:f16 against the built-in f16's, same process.
+40 x 40 reduced alpha x beta section of jsbsim:f16 against the built-in f16's, same process
+(the least of three computes, wall and CPU).
     python bench/jsbsim_trim.py [--quick]
 """
 from __future__ import annotations
@@ -130,9 +131,13 @@ def section_time(name, atm):
                        (AxisSpec("alpha", -10 * DEG, 44.9 * DEG, 40), AxisSpec("beta", -20 * DEG, 20 * DEG, 40)),
                        fixed=(("omega_v", 0.0),), altitude=5000.0, mach=0.4, atmosphere=atm)
     compute(spec)   # warm-up (tables, caches)
-    t = time.perf_counter()
-    compute(spec)
-    return time.perf_counter() - t
+    wall, cpu = [], []
+    for _ in range(3):   # the least of three: the machine's other load only ever adds
+        t, c = time.perf_counter(), time.process_time()
+        compute(spec)
+        wall.append(time.perf_counter() - t)
+        cpu.append(time.process_time() - c)
+    return min(wall), min(cpu)
 
 
 def main(argv):
@@ -148,14 +153,15 @@ def main(argv):
     r, t_r = oracle_root_trims(ac, alts, machs, g)
     throttle_note = "throttle: JSBSim's command vs aeset's"
     ag_j, ag_r = agreement(a, j), agreement(a, r)
-    t_sj, t_sb = section_time("jsbsim:f16", "jsbsim"), section_time("f16", "isa")
+    (t_sj, c_sj), (t_sb, c_sb) = section_time("jsbsim:f16", "jsbsim"), section_time("f16", "isa")
     out = {"points": n * n, "aeset_batched_s": round(t_a, 3), "aeset_eigenvalues": n_eig,
            "aeset_per_altitude_s": round(t_a1, 3), "ratio_jsbsim_over_aeset_per_altitude": round(t_j / t_a1, 1),
            "per_altitude_vs_batched_max_diff": same,
            "jsbsim_do_trim_s": round(t_j, 3), "scipy_root_oracle_s": round(t_r, 3),
            "ratio_jsbsim_over_aeset": round(t_j / t_a, 1), "ratio_root_over_aeset": round(t_r / t_a, 1),
            "agree_with_jsbsim": ag_j, "agree_with_root": ag_r,
-           "section_40x40_jsbsim_f16_s": round(t_sj, 3), "section_40x40_f16_s": round(t_sb, 3)}
+           "section_40x40_jsbsim_f16_s": round(t_sj, 3), "section_40x40_f16_s": round(t_sb, 3),
+           "section_40x40_jsbsim_f16_cpu_s": round(c_sj, 3), "section_40x40_f16_cpu_s": round(c_sb, 3)}
     print(f"{n} x {n} level trims of jsbsim:f16")
     print(f"  aeset, one batch per altitude: {t_a1:.3f} s   (JSBSim {t_j / t_a1:.1f}x)")
     print(f"  aeset, all conditions in one batch (eigenvalues of {n_eig} points): {t_a:.3f} s   "
@@ -166,7 +172,8 @@ def main(argv):
         if ag:
             print(f"  vs {label}: {ag[0]} points both trimmed; max |d alpha| {ag[1][0]:.1e} deg, "
                   f"|d elevator| {ag[1][1]:.1e} deg, |d throttle| {ag[1][2]:.1e} ({throttle_note})")
-    print(f"40 x 40 reduced section: jsbsim:f16 {t_sj:.3f} s, built-in f16 {t_sb:.3f} s ({t_sj / t_sb:.2f}x)")
+    print(f"40 x 40 reduced section (least of 3): jsbsim:f16 {t_sj:.3f} s ({c_sj:.3f} s CPU), "
+          f"built-in f16 {t_sb:.3f} s ({c_sb:.3f} s CPU) ({t_sj / t_sb:.2f}x)")
     print(json.dumps(out))
 
 
