@@ -120,6 +120,9 @@ class Table:
     memo = None   # values at single keys (a flight condition's Mach, altitude, a lever): {keys: value}
 
     def __call__(self, *keys, env=None):
+        k0 = keys[0]
+        if type(k0) is np.ndarray and k0.size > 1:   # the common case: a key per point
+            return self._value(keys, env)
         if all(type(k) in _SCALARS or (type(k) is np.ndarray and k.size == 1) for k in keys):
             # one value for the whole batch (the reduced system's Mach, the ground-effect height):
             # the same keys give the same value, looked up once

@@ -256,7 +256,7 @@ class JSBSimModel:
         F = np.zeros((3, env.n))
         for k in (2, 1, 0):       # lift first: cl-squared in drag reads it
             for e in self.force_terms[k]:
-                F[k] = F[k] + e(env)
+                F[k] = F[k] + e.fn(env)
             if k == 2:
                 env.values["__lift"] = F[2].copy()
         F = F * self.force_sign[:, None]
@@ -270,7 +270,7 @@ class JSBSimModel:
         M = np.zeros((3, env.n))
         for k in range(3):
             for e in self.moment_terms[k]:
-                M[k] = M[k] + e(env)
+                M[k] = M[k] + e.fn(env)
         r = structural_to_body(self.aero_rp, self.mass.cg_in + np.asarray(cg_shift_in))
         return F, M + _cross(r, F)
 
