@@ -108,6 +108,8 @@ def predicted_seeds(grid, warm) -> np.ndarray | None:
     ok = np.all(np.isfinite(warm.seeds), axis=1)
     for order in range(1, len(nodes)):  # linear, then each higher order where its term shows
         first = len(nodes) - 1 - order
+        if _repeats(nodes[first:], slope["step"]):
+            break  # the drag came back to a value it had: no polynomial through both, keep the lower order
         ok = ok & np.all(np.isfinite(values[first]), axis=1)
         w = _lagrange(nodes[first:], p_new)
         z = sum(wj * v[ok] for wj, v in zip(w, values[first:]))
@@ -116,6 +118,12 @@ def predicted_seeds(grid, warm) -> np.ndarray | None:
             ok[ok], z = shows, z[shows]
         out[ok] = z
     return out
+
+
+def _repeats(nodes, step: float) -> bool:
+    """Two of ``nodes`` at the same value (within a millionth of the last step): a drag back and
+    forth along the slider.  Their Lagrange weights would divide by zero, or by almost zero."""
+    return any(abs(a - b) <= 1e-6 * abs(step) for i, a in enumerate(nodes) for b in nodes[i + 1:])
 
 
 def _lagrange(nodes, p) -> list[float]:

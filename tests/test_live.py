@@ -353,3 +353,26 @@ def test_a_drag_step_leaves_out_front_points_nothing_changed_for():
         st.converged[p + lost[0]] = False
     tired = dict(first, skipped=np.full(first["points"].size, front.SKIPS, dtype=np.int16))
     assert front.unchanged(grid, st, tired).size == 0
+
+
+def test_a_drag_back_to_a_value_it_had_predicts_without_dividing_by_zero():
+    """Mach 0.40 -> 0.41 -> 0.40 -> 0.41: the third step's parabola would go through 0.40 twice
+    (its Lagrange weights divided by zero: 'live step failed' in the explorer).  The predictor
+    keeps the line through the last two there (at 0.41: the solutions it had there), and the step
+    has the cold section's labels."""
+    from aeset.engine.compute import Grid, resolve_aircraft
+    from aeset.engine.predictor import predicted_seeds
+
+    drag = dict(boundaries=False, multistart=False, point_analysis=False)
+    prev = compute(BASE, boundaries=False)
+    for mach in (0.41, 0.40):
+        prev = compute(replace(BASE, mach=mach), warm_start=prev, **drag)
+    assert [v for v, _ in prev.seed_slope["history"]] == [0.40, 0.41]
+    spec = replace(BASE, mach=0.41)
+    seeds = predicted_seeds(Grid(spec, resolve_aircraft(spec), warm=True), prev)
+    both = np.all(np.isfinite(prev.seeds), axis=1) & np.all(np.isfinite(prev.seed_slope["history"][-1][1]), axis=1)
+    # the line through Mach 0.41 and 0.40, at 0.41, is the solutions the drag had at 0.41
+    np.testing.assert_allclose(seeds[both], prev.seed_slope["history"][-1][1][both], rtol=0, atol=1e-12)
+    step = compute(spec, warm_start=prev, **drag)
+    cold = compute(spec, boundaries=False)
+    assert np.mean(np.all(_labels(cold) == _labels(step), axis=-1)) >= 0.995
