@@ -45,6 +45,9 @@ FOLDER_ORDER = 25  # after View, before Line
 REST = 0.06
 RHYTHM = 1.5    # a rest: this many times the drag's usual gap between two messages ...
 REST_MAX = 0.5  # ... but never longer than this
+# a page that has sent a release (RELEASE_JS) sends one for each drag: the rest is then only a
+# fallback (a release lost), and a slow drag's pauses start no exact steps that the next message cancels
+REST_RELEASED = 2.0
 DRAG_GAP = 1.0  # a longer gap than this between two messages starts a new drag
 GAPS_KEPT = 8   # the drag's gaps its usual gap is judged on (the last ones)
 
@@ -163,21 +166,21 @@ class LiveWorker:
         self.gaps: deque = deque(maxlen=GAPS_KEPT)  # the current drag's last gaps between requests (s)
 
     def request(self, target, final: bool = False) -> None:
-        """A new target (a slider message); ``final``: the user let go at it.  A release of the
-        target in hand (the last slider message's value: the page sends its release after it)
-        only ends the rest: its drag step, if one runs, is not cancelled, and the exact step
-        follows it at once (or has already run)."""
+        """A new target (a slider message); ``final``: the user let go at it.  A release makes
+        the drag step in flight give up (``cancel_step``: the exact step, warm-started from the
+        section shown, is due now); of the target in hand (the last slider message's value: the
+        page sends its release after it) it only ends the rest, and an exact step running for
+        it goes on."""
         with self._cond:
             if final:
                 self.releases += 1
+                self.cancel_step.set()  # a drag step in flight gives up: the exact step is due now
                 if target == self._last:
                     if not self._released:
                         self._released = True
                         self._cond.notify()
                     return
             self._pending, self._last, self._released = target, target, final
-            if final:
-                self.cancel_step.set()  # the drag step in flight is for an older value
             now = time.monotonic()
             gap = now - self._stamp
             if gap > DRAG_GAP:
@@ -218,7 +221,7 @@ class LiveWorker:
                 self.idle.set()
                 self._cond.wait()
             while rest and self._pending is None and not self._closed and not self._released:
-                left = self._stamp + rest_after(self.gaps) - time.monotonic()
+                left = self._stamp + (REST_RELEASED if self.releases else rest_after(self.gaps)) - time.monotonic()
                 if left <= 0:
                     break
                 self._cond.wait(left)
@@ -258,7 +261,8 @@ class LiveWorker:
             self.steps += 1
 
 
-# the page's side of a release: after a mouse (or touch) down on a slider, the mouse up waits for
+# the page's side of a release: after a mouse (or touch) down on a slider, the mouse up (or a key's
+# up on a focused slider) waits for
 # the slider's last value to leave viser's 50 ms throttle (or 60 ms, when none was held back), then
 # names the slider and that value in the Live folder's hidden release field (sent directly, not
 # through the throttle, which keeps one message of all the inputs).  ``sendMessage`` is wrapped by a
@@ -291,6 +295,7 @@ RELEASE_JS = """(function release(n) {
   const lift = () => { if (!down) return; held = down; down = null; clearTimeout(timer); timer = setTimeout(() => name(held), %d); };
   addEventListener("mousedown", press, true); addEventListener("touchstart", press, true);
   addEventListener("mouseup", lift, true); addEventListener("touchend", lift, true);
+  addEventListener("keyup", (e) => { press(e); lift(); }, true);  // arrow keys on a focused slider
 })(0);"""
 
 

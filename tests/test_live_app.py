@@ -177,17 +177,18 @@ def test_a_slow_drag_starts_no_exact_step_before_it_ends(monkeypatch):
 
 def test_a_release_starts_the_exact_step_at_once(monkeypatch):
     """The page's release message (``request(target, final=True)``): with a rest of 5 s, the exact
-    step follows the drag step at once; a release of the value whose drag step is computing does
-    not cancel that step, and the exact step follows it; a release at a new value runs no drag step."""
+    step follows the drag step at once (which is told to give up); a release at a new value runs
+    no drag step; an exact step is never started cancelled."""
     monkeypatch.setattr(live, "REST", 5.0)
     monkeypatch.setattr(live, "REST_MAX", 5.0)
-    seen, gate, started = [], threading.Event(), threading.Event()
+    seen, gate, started, told = [], threading.Event(), threading.Event(), []
 
     def step(target, final):
         seen.append((target, final, w.cancel_final.is_set()))
         if target == 1 and not final:
             started.set()
             gate.wait(10)
+            told.append(w.cancel_step.is_set())
 
     w = LiveWorker(step, "test")
     t0 = time.monotonic()
@@ -201,6 +202,7 @@ def test_a_release_starts_the_exact_step_at_once(monkeypatch):
     took = time.monotonic() - t0
     assert [(t, f) for t, f, _ in seen] == [(1, False), (1, True), (2, True)], seen
     assert not any(c for t, f, c in seen if f)  # no exact step started cancelled
+    assert told == [True]
     assert took < 4.0, took  # neither waited for the 5 s rest
     assert w.releases == 2
     # a release at another value than the drag step computing: that step is told to give up
@@ -220,6 +222,23 @@ def test_a_release_starts_the_exact_step_at_once(monkeypatch):
     assert w.wait_idle(10)
     w.close()
     assert gave_up == [True] and seen[-2:] == [(3, False, False), (4, True, False)], seen
+
+
+def test_after_a_release_the_rest_is_only_a_fallback(monkeypatch):
+    """Once the page has sent a release, its drags end with one: a pause of 0.3 s within a drag
+    (five times the 60 ms rest) starts no exact step; the release does."""
+    monkeypatch.setattr(live, "REST_RELEASED", 5.0)
+    seen = []
+    w = LiveWorker(lambda target, final: seen.append((target, final)), "test")
+    w.request(1, final=True)
+    assert w.wait_idle(10)
+    for v in (2, 3):
+        w.request(v)
+        time.sleep(0.3)
+    w.request(3, final=True)
+    assert w.wait_idle(20)
+    w.close()
+    assert seen == [(1, True), (2, False), (3, False), (3, True)], seen
 
 
 def test_the_page_names_the_released_slider_and_its_last_value():
