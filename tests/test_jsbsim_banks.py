@@ -88,3 +88,42 @@ def test_a_table_at_one_key_remembers_the_value_of_that_key_only():
             ref = fresh._value(keys, None)
             assert np.array_equal(v1, ref) and np.array_equal(v2, ref) and np.shape(v2) == np.shape(ref)
     assert t(0.1, 0.5) != t(0.2, 0.5)
+
+
+def test_loads_with_banks_equal_loads_without_them(monkeypatch):
+    """The whole model, banks on (the default, batches up to BANK_ROWS) against banks off: the
+    same forces and moments bit for bit.  Each table's keys differ from row to row, so a bank
+    that paired tables reading different properties would give other numbers."""
+    from aeset.engine.jsbsim import lookup
+
+    bu = _model()
+    fc = FlightCondition.from_mach(5000.0, 0.4, "jsbsim")
+    rng = np.random.default_rng(17)
+    n = 250
+    a, b = rng.uniform(-0.2, 0.75, n), rng.uniform(-0.35, 0.35, n)
+    p, q, r = rng.uniform(-0.5, 0.5, (3, n))
+    de, da, dr = rng.uniform(-0.45, 0.45, (3, n))
+    V = fc.V * rng.uniform(0.6, 1.4, n)   # airspeeds differ: Mach, qbar and the Mach tables per row
+    assert n <= lookup.BANK_ROWS and bu.m.banks
+
+    def loads():
+        for bank in bu.m.banks:
+            for t in bank.tables:
+                t.memo = None
+        return bu.loads(a, b, p, q, r, V, de, da, dr, None, fc, 0.0)
+
+    banked = loads()
+    monkeypatch.setattr(lookup, "BANK_ROWS", 0)
+    alone = loads()
+    for x, y in zip(banked, alone):
+        assert np.all(np.isfinite(x)) and np.array_equal(x, y)
+
+
+def test_a_remembered_value_cannot_be_changed_by_a_caller():
+    from aeset.engine.jsbsim.lookup import Table
+
+    t = Table([np.array([0.0, 1.0])], np.array([0.0, 10.0]))
+    v = t(np.array([0.5]))
+    with np.testing.assert_raises(ValueError):
+        v *= 3.0
+    assert t(np.array([0.5]))[0] == 5.0

@@ -160,7 +160,7 @@ class Component:
             out = self.gain(env) * self.table(env) * x
         elif k == "aerosurface_scale":
             out = self._scale(np.asarray(x, dtype=float)) * self.gain(env)
-        elif k == "kinematic":   # np.clip's values (min of max), without its Python wrapper
+        elif k == "kinematic":   # np.clip without its wrapper (a -0.0 at a 0 limit comes out +0.0)
             y = x * self.detents[-1] if self.scale else x
             out = np.minimum(np.maximum(y, self.detents[0]), self.detents[-1])
         elif k == "actuator":

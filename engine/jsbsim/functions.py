@@ -35,7 +35,7 @@ class Env:
         self.providers = providers
         self._busy: set = set()
         self.located: dict = {}   # the tables' cells of each key array (lookup.Breaks.locate)
-        self.banks: dict = {}     # each table bank's values, cells and keys (bank_tables)
+        self.banks: dict = {}     # each table bank's values and cells (lookup.Bank.read)
 
     def get(self, name: str) -> np.ndarray:
         """A property's values: arrays (N,) or scalars (constant over the batch)."""

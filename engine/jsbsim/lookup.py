@@ -70,7 +70,8 @@ class Breaks:
 
     def _locate(self, key):
         raw = np.asarray(key, dtype=float)
-        key = np.minimum(np.maximum(raw, self.lo), self.hi)   # np.clip's values, without its wrapper
+        # np.clip without its wrapper (a -0.0 key at a 0 limit becomes +0.0: the same cell)
+        key = np.minimum(np.maximum(raw, self.lo), self.hi)
         clamped = bool((key != raw).any())
         bp, n = self.bp, self.n
         if n == 1:
@@ -133,6 +134,8 @@ class Table:
             v = memo.get(sig)
             if v is None:
                 v = memo[sig] = self._value(keys, env)
+                if type(v) is np.ndarray:
+                    v.flags.writeable = False   # handed to every later caller: never changed in place
             return v
         return self._value(keys, env)
 
@@ -209,8 +212,8 @@ def _multilinear(take, live, strides, offsets, cells):
 class Bank:
     """Linear tables with the same breakpoints read by the same keys, interpolated together.
 
-    The f16's 35 aerodynamic tables form 12 such banks (most read alpha, or alpha and the
-    elevator).  A bank finds the key's cell once and gathers each corner of all its T tables
+    29 of the f16's tables form 6 such banks (16 of them read alpha alone:
+    ``tests/test_jsbsim_banks.py``).  A bank finds the key's cell once and gathers each corner of all its T tables
     in one take over their stacked data, (T, N); each table's value is then its row, the same
     numbers as the table alone gives (the same operations, element by element)."""
 
@@ -232,9 +235,3 @@ class Bank:
             vals = _multilinear(lambda i: data.take(i, axis=1), self.live, self.strides, self.offsets, cells)
             got = env.banks[id(self)] = (vals, cells)
         return got
-
-    @staticmethod
-    def shares(a: Table, b: Table) -> bool:
-        """Whether two tables can be interpolated together (equal breakpoints, both linear)."""
-        return (a.smooth is None and b.smooth is None and a.data.shape == b.data.shape
-                and all(x is y for x, y in zip(a.breaks, b.breaks)))
