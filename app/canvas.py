@@ -98,7 +98,7 @@ LIVE_JS = """(function live(n) {
   let drawn = 0, at = -1;
   const ch = new MessageChannel();
   ch.port1.onmessage = () => {
-    if (!(st.enabled && st.dragging)) { orig(); return; }
+    if (!(st.enabled && st.dragging)) { before = null; orig(); return; }  // the exact step: viser's own frames
     requestAnimationFrame(() => { if (drawn === at) one(); });
   };
   const later = () => queueMicrotask(() => ch.port2.postMessage(0));
@@ -106,11 +106,13 @@ LIVE_JS = """(function live(n) {
     if (draining) return;  // requests of the messages being applied: the frame after the commit is asked for below
     if (!st.enabled || !st.dragging) return orig.apply(this, arguments);
     if (m.messageQueue.length && m.getRenderRequestState === "ready" && m.drainMessageQueue) {
-      before = signature(); tries = TRIES; at = drawn;
+      // a step whose classes did not change sends only this script's line (and panel text): no frame
+      const scene = m.messageQueue.some((msg) => msg.type !== "RunJavascriptMessage" && !msg.type.startsWith("Gui"));
+      if (scene) { before = signature(); tries = TRIES; at = drawn; }
       draining = true;
       try { m.drainMessageQueue(); } finally { draining = false; }
-      st.applied++;
-      later();
+      if (scene) st.applied++;  // scene batches applied at once (each then shown by a frame, or unshown)
+      if (scene || !st.dragging) later();
       return;
     }
     one();

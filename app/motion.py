@@ -7,14 +7,16 @@ ParaView's level of detail while interacting, the page draws a cheaper scene onl
 camera moves: each shown layer's marks (class glyphs or level discs, the unattainable,
 alternate and limit-boundary dots, a stack's faint dots, as the view shows them) are painted
 here into one RGBA image, ``layer_image``, and sent as an image node (two triangles) under
-``/aeset/motion/L<k>``, hidden (``refresh``: by a thread, shortly after each change of the view).
+``/aeset/motion/L<k>``, hidden (``refresh``: by a thread, shortly after a change of the view that
+changes what they show, ``image_key``).
 The script ``MOTION_JS`` (sent once per tab by ``canvas.configure``) compares the camera of each
 frame with the previous frame's: in a frame whose camera moved (in it or less than
 ``MOTION_HOLD_MS`` before), it shows a layer's image (once its texture has loaded), hides that
 layer's nodes ``/aeset/L<k>/...``, draws at ``MOTION_PIXELS`` of the pixel ratio (a stack at
 ``MOTION_PIXELS_STACK``) and a stack's translucent surfaces in one pass; in any other frame it
 leaves every node as the server set it, so the frame at rest is the full scene, drawn exactly
-as without the images.  A moving frame asks for one more frame ``MOTION_HOLD_MS`` later, which
+as without the images (during a live drag, at half the pixel ratio until its exact step:
+``canvas.LIVE_JS``).  A moving frame asks for one more frame ``MOTION_HOLD_MS`` later, which
 is the rest frame once the camera has stopped.  The frame, ticks, labels, curves, surfaces, pick ring and line stay as they are.
 
 The script also fixes the canvas's pixel ratio at the device's (viser's dev setting
@@ -25,6 +27,7 @@ rest frame after an orbit was blurrier than the one before.  Without viser's pag
 from __future__ import annotations
 
 import functools
+import logging
 import threading
 import time
 from dataclasses import replace
@@ -240,6 +243,16 @@ def refresh(view) -> None:
 
 
 def _build(view, gen: int, snap) -> None:
+    try:
+        _paint(view, gen, snap)
+    except Exception:  # noqa: BLE001 - a failed image leaves the markers drawn while moving, never a stuck key
+        logging.getLogger(__name__).exception("motion images not made")
+        with _lock:
+            if view.motion_gen == gen:
+                view.motion_key = None   # the next refresh tries again
+
+
+def _paint(view, gen: int, snap) -> None:
     time.sleep(SETTLE_S)
     sec, lay, o = snap
     ppc = cell_pixels(tuple(lay.shape))

@@ -923,8 +923,10 @@ def test_a_live_drag_step_is_drawn_in_one_frame_at_half_the_pixels_and_its_end_i
     assert s.section_source.startswith("live x_cg")
     assert np.sum(sec["stability"] != sec0["stability"]) > 20  # the step changed classes
     wait_until(lambda: tab.page.evaluate(LIVE_STATE)["applied"] > before["applied"], 30, "the step applied")
-    wait_until(lambda: tab.page.evaluate(LIVE_STATE)["ratio"] == pytest.approx(MOTION_PIXELS), 30, "a drag frame")
+    # the frame that showed it (the ratio is a drag's from the first step on: it says nothing of this frame)
+    wait_until(lambda: tab.page.evaluate(LIVE_STATE)["shown"] > before["shown"], 30, "the step's frame")
     got = tab.page.evaluate(LIVE_STATE)
+    assert got["ratio"] == pytest.approx(MOTION_PIXELS)
     # the batch applied at once and a frame after it showed it (its markers' vertex data, not the old)
     assert got["dragging"] and got["shown"] == before["shown"] + got["applied"] - before["applied"], got | {"url": ""}
     assert got["unshown"] == before["unshown"], got | {"url": ""}
