@@ -156,7 +156,7 @@ class LiveWorker:
         self._released = False  # ... and the user let go at it
         self._closed = False
         self.cancel_final = threading.Event()  # set by a new target: the final step gives up
-        self.cancel_step = threading.Event()  # set by a release at a new value: the drag step gives up
+        self.cancel_step = threading.Event()  # set by a release (any value), a drop or a close: the drag step gives up
         self._thread = threading.Thread(target=self._run, name=f"aeset-live-{name}", daemon=True)
         self._started = False
         self.steps = self.finals = self.releases = 0  # steps, final steps run and releases (tests, bench)

@@ -1,7 +1,7 @@
 """The clicked point's spectrum during a live drag, without plotly in the loop.
 
-Making a plotly figure costs tens of milliseconds (its template is copied and every property
-validated), more than a live step's whole budget.  During a drag the point's spectrum keeps
+Making a plotly figure costs tens of milliseconds (every trace, shape and annotation property
+is validated: ``spectrum_figure`` takes about 50 ms here), more than a live step's whole budget.  During a drag the point's spectrum keeps
 the figure ``figures.spectrum_figure`` made once (as JSON) and only its data-dependent parts
 are refilled here: the eigenvalues, their colours and hover text, the shaded half-plane, the
 axis ranges and the title.  ``tests/test_live_app.py`` checks it against ``spectrum_figure``.
