@@ -124,6 +124,12 @@ def vertex_limits(section: Section, frac: np.ndarray) -> list[str]:
     return out
 
 
+def compact(verts: np.ndarray, faces: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The vertices ``faces`` use, in their order, and the faces renumbered onto them."""
+    used, inv = np.unique(faces.ravel(), return_inverse=True)
+    return verts[used], inv.reshape(faces.shape).astype(faces.dtype)
+
+
 def _face_groups(vgroups: list[str], faces: np.ndarray) -> np.ndarray:
     g = np.asarray(vgroups, dtype=object)[faces]  # (F, 3)
     return np.where(g[:, 1] == g[:, 2], g[:, 1], g[:, 0])  # the majority, else the first corner's
@@ -133,7 +139,7 @@ def surface_meshes(section: Section, layout) -> list[tuple[str, str | None, np.n
     """A stack's level surfaces in scene coordinates, simplified (``cluster``): (kind, group,
     vertices (V, 3) float32, faces (F, 3) uint32).  ``group`` is None for the Hopf and
     real-crossing surfaces; the attainability surface gives one entry per limiting group present
-    (LIMIT_COLORS keys or UNKNOWN), every entry holding the same vertices."""
+    (LIMIT_COLORS keys or UNKNOWN), each holding only the vertices its faces use (``compact``)."""
     if len(section.shape) != 3:
         return []
     dx, dy = layout.spacing
@@ -154,7 +160,8 @@ def surface_meshes(section: Section, layout) -> list[tuple[str, str | None, np.n
             continue
         groups = _face_groups(vertex_limits(section, frac), f)[origin]
         for g in dict.fromkeys(groups):
-            out.append((s["kind"], str(g), verts, cf[groups == g].astype(np.uint32)))
+            gv, gf = compact(verts, cf[groups == g])
+            out.append((s["kind"], str(g), gv, gf.astype(np.uint32)))
     return out
 
 
@@ -163,5 +170,5 @@ def surface_groups(section: Section, layout) -> tuple[str, ...]:
     return tuple(g for kind, g, _, _ in surface_meshes(section, layout) if kind == "attainability")
 
 
-__all__ = ["curve_segments", "simplify", "CURVE_TOLERANCE", "surface_meshes", "surface_groups", "cluster", "vertex_limits", "fractional_index",
+__all__ = ["curve_segments", "simplify", "CURVE_TOLERANCE", "surface_meshes", "surface_groups", "cluster", "vertex_limits", "compact", "fractional_index",
            "SURFACE_CELLS", "UNKNOWN"]

@@ -1,6 +1,6 @@
 """How large a section or stack still orbits smoothly in headless Chromium (software WebGL).
 
-    python bench/app_orbit.py [--sizes 40,70,100] [--stack 40x40x12] [--seconds 3] [--fps 15]
+    python bench/app_orbit.py [--sizes 40,70,100] [--stack 40x40x12] [--seconds 3] [--fps 15] [--rounds 1]
 
 One explorer and one headless system Chromium tab (``aeset.app.studio.Studio``).  For each grid
 (an f16-sl reduced alpha x beta section of N x N points, or a stack of them over omega_v;
@@ -41,7 +41,9 @@ processes (all threads: the page and the software rasterizer) spent per synchron
 on a loaded machine wall times stretch with the other work, CPU time much less, so the
 ratio of CPU ms between ways measured in one run is the figure to trust there.
 Prints a table, the ratios per grid, and the grids at or above the smooth threshold
-(default 15 fps) per way.
+(default 15 fps) per way.  With ``--rounds N`` the ways take turns N times on each grid (the
+load changes less between neighbours than between runs); the ratios are then given per round
+and as their median, and the threshold is judged on each way's median fps.
 """
 from __future__ import annotations
 
@@ -364,6 +366,7 @@ def main(argv=None) -> int:
     ap.add_argument("--size", default="1280x800", help="browser viewport")
     ap.add_argument("--cache", type=Path, default=None)
     ap.add_argument("--ways", default=",".join(MODES), help=f"some of {', '.join(MODES)} ('now' always)")
+    ap.add_argument("--rounds", type=int, default=1, help="the ways take turns this many times per grid")
     args = ap.parse_args(argv)
     modes = tuple(m for m in MODES if m in args.ways.split(",") or m == "now")
     grids = [(int(s), 0) for s in args.sizes.split(",") if s]
@@ -384,7 +387,7 @@ def main(argv=None) -> int:
         tab.wait_rendered(60)
         for (n, layers), sec in sections.items():
             name = f"{n} x {n}" + (f" x {layers}" if layers else "")
-            for mode in modes:
+            for rnd, mode in ((r_, m_) for r_ in range(args.rounds) for m_ in modes):
                 handles = []
                 draw = {"before": draw_before, "last": draw_last, "prev": draw_prev}.get(mode)
                 with tab.session.lock:
@@ -401,7 +404,7 @@ def main(argv=None) -> int:
                         time.sleep(0.1)
                 tab.wait_rendered(120)
                 r = render_cost(tab) | orbit(tab, args.seconds)
-                rows.append((name, mode, int(np.sum(sec["stability"] >= 0)), r))
+                rows.append((name, mode, int(np.sum(sec["stability"] >= 0)), r | {"round": rnd}))
                 with tab.session.lock:
                     for h in handles:
                         h.remove()
@@ -415,13 +418,22 @@ def main(argv=None) -> int:
         print(f"{name:<16}{mode:<8}{markers:>8d}{r['triangles']:>10d}{r['ms']:>10.1f}{r['cpu_ms']:>8.1f}"
               f"{r['moving_triangles']:>8d}{r['moving_ms']:>7.1f}{r['moving_cpu_ms']:>7.1f}"
               f"{r['fps']:>7.1f}{r['median_ms']:>9.1f}{r['p95_ms']:>8.1f}{r['camera_moved']:>13.2f}")
-    by = {(name, mode): r for name, mode, _, r in rows}
-    fps = {k: r["fps"] for k, r in by.items()}
+    by = {(name, mode, r["round"]): r for name, mode, _, r in rows}
+    fps = {(name, mode): float(np.median([by[name, mode, k]["fps"] for k in range(args.rounds)]))
+           for name, mode, _, _ in rows}
     for name in dict.fromkeys(n for n, _, _, _ in rows):
         for old in modes[:-1]:
-            b, m = by[name, old], by[name, "now"]
-            print(f"{name}: now vs {old}: fps x {m['fps'] / b['fps'] if b['fps'] > 0 else float('nan'):.2f}, "
-                  f"render ms / {b['ms'] / m['ms']:.2f}, cpu ms / {b['cpu_ms'] / m['cpu_ms']:.2f}")
+            q = {key: [] for key in ("fps", "ms", "cpu", "mv cpu")}
+            for k in range(args.rounds):
+                b, m = by[name, old, k], by[name, "now", k]
+                q["fps"].append(m["fps"] / b["fps"] if b["fps"] > 0 else float("nan"))
+                q["ms"].append(b["ms"] / m["ms"])
+                q["cpu"].append(b["cpu_ms"] / m["cpu_ms"])
+                q["mv cpu"].append(b["moving_cpu_ms"] / m["moving_cpu_ms"])
+            each = (lambda v: " (rounds " + " ".join(f"{x:.2f}" for x in v) + ")") if args.rounds > 1 else (lambda v: "")
+            print(f"{name}: now vs {old}: fps x {np.median(q['fps']):.2f}{each(q['fps'])}, "
+                  f"render ms / {np.median(q['ms']):.2f}, cpu ms / {np.median(q['cpu']):.2f}, "
+                  f"mv cpu / {np.median(q['mv cpu']):.2f}{each(q['mv cpu'])}")
     for mode in modes:
         ok = [name for (name, md), f in fps.items() if md == mode and f >= args.fps]
         print(f"{mode}: at >= {args.fps:g} fps: {', '.join(ok) if ok else 'none'}")
