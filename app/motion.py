@@ -53,7 +53,11 @@ BELOW = 0.03  # the image lies this far under its layer (under the dots at -0.02
 # (its uncovered pixels discarded: one pass, no blending), and a
 # moving frame is drawn at MOTION_PIXELS of the rest frame's pixel ratio (fewer pixels to shade)
 MOTION_PIXELS = 0.5
-MOTION_PIXELS_STACK = 0.35  # a stack: its layers' images and surfaces overlap, each pixel is shaded several times
+# a stack: its layers' images and surfaces overlap, each pixel is shaded several times.  At 0.35 a
+# 40 x 40 x 12 stack orbited at 12-14.4 fps, at 0.25 at 15.1-18.5 (bench/app_orbit.py, 5 rounds, load
+# 1.5-2.1); the labels in the canvas blur while it moves, as everything does in a level of detail, and
+# are sharp again in the rest frame
+MOTION_PIXELS_STACK = 0.25
 MOTION_HOLD_MS = 150  # a frame within this long of the camera's last change is a moving frame
 MOTION_JS = """(function motion(n) {
   const m = window.__viserMutable;
