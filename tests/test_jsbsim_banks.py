@@ -19,6 +19,14 @@ def _model():
     return load_aircraft("jsbsim:f16").model
 
 
+def _random_states(rng, n):
+    """alpha, beta, p, q, r and the three surfaces (rad, rad/s) of n random points of the f16's data."""
+    a, b = rng.uniform(-0.2, 0.75, n), rng.uniform(-0.35, 0.35, n)
+    p, q, r = rng.uniform(-0.5, 0.5, (3, n))
+    de, da, dr = rng.uniform(-0.45, 0.45, (3, n))
+    return a, b, p, q, r, de, da, dr
+
+
 def test_the_f16s_tables_form_banks():
     m = _model().m
     sizes = sorted(len(b.tables) for b in m.banks)
@@ -59,9 +67,7 @@ def test_one_airspeed_evaluated_once_gives_the_same_loads():
     fc = FlightCondition.from_mach(5000.0, 0.4, "jsbsim")
     rng = np.random.default_rng(11)
     n = 300
-    a, b = rng.uniform(-0.2, 0.75, n), rng.uniform(-0.35, 0.35, n)
-    p, q, r = rng.uniform(-0.5, 0.5, (3, n))
-    de, da, dr = rng.uniform(-0.45, 0.45, (3, n))
+    a, b, p, q, r, de, da, dr = _random_states(rng, n)
     V = np.full(n, fc.V)
     one = bu.loads(a, b, p, q, r, V, de, da, dr, None, fc, 0.0)
     # the same rows with one more row at another airspeed: every row evaluated on its own V
@@ -92,17 +98,14 @@ def test_a_table_at_one_key_remembers_the_value_of_that_key_only():
 
 def test_loads_with_banks_equal_loads_without_them(monkeypatch):
     """The whole model, banks on (the default, batches up to BANK_ROWS) against banks off: the
-    same forces and moments bit for bit.  Each table's keys differ from row to row, so a bank
-    that paired tables reading different properties would give other numbers."""
+    same forces and moments bit for bit, with every table's keys differing from row to row."""
     from aeset.engine.jsbsim import lookup
 
     bu = _model()
     fc = FlightCondition.from_mach(5000.0, 0.4, "jsbsim")
     rng = np.random.default_rng(17)
     n = 250
-    a, b = rng.uniform(-0.2, 0.75, n), rng.uniform(-0.35, 0.35, n)
-    p, q, r = rng.uniform(-0.5, 0.5, (3, n))
-    de, da, dr = rng.uniform(-0.45, 0.45, (3, n))
+    a, b, p, q, r, de, da, dr = _random_states(rng, n)
     V = fc.V * rng.uniform(0.6, 1.4, n)   # airspeeds differ: Mach, qbar and the Mach tables per row
     assert n <= lookup.BANK_ROWS and bu.m.banks
 
