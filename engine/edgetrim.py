@@ -17,7 +17,7 @@ from dataclasses import replace
 import numpy as np
 
 from .linearise import state_matrix
-from .reuse import broyden_update  # noqa: F401 (public here: tests/test_edgetrim.py)
+from .reuse import broyden_update
 from .trim import TrimOptions, linearize
 
 TRIAL_ITERATIONS, TRIAL_STEP_TOL = 6, 1e-8

@@ -4,7 +4,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from aeset.engine.edgetrim import CHORD_TOL, Trimmer, broyden_update
+from aeset.engine.edgetrim import CHORD_TOL, Trimmer
+from aeset.engine.reuse import broyden_update
 from normal_forms import SFold
 
 
