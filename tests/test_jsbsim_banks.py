@@ -62,6 +62,32 @@ def test_a_bank_gives_each_tables_own_values():
             assert np.array_equal(banked, alone), (nd, t.data.shape)
 
 
+def test_a_bank_read_again_with_other_keys_in_one_evaluation_reads_them():
+    """Two tables of a bank read in one ``Env`` with different key values (a property changed
+    between the reads, as a flight-control channel can do): the second gets its own values at
+    its keys, not the first read's remembered row."""
+    m = _model().m
+    bank = max(m.banks, key=lambda b: len(b.tables))
+    t0, t1 = bank.tables[0], bank.tables[1]
+    rng = np.random.default_rng(8)
+    n = 64
+    first = [rng.uniform(br.lo, br.hi, n) for br in bank.breaks]
+    second = [k[::-1].copy() for k in first]
+    env = Env(n, {}, {})
+    t0(*first, env=env)
+    got = t1(*second, env=env)
+    t1.bank = None
+    try:
+        alone = t1(*second, env=Env(n, {}, {}))
+    finally:
+        t1.bank = bank
+    assert not np.array_equal(t1(*first, env=Env(n, {}, {})), alone)   # the two reads differ
+    assert np.array_equal(got, alone)
+    # a key array changed in place after the read is a new read too
+    first[0][:] = second[0]
+    assert np.array_equal(t0(*first, env=env), t0(*first, env=Env(n, {}, {})))
+
+
 def test_one_airspeed_evaluated_once_gives_the_same_loads():
     bu = _model()
     fc = FlightCondition.from_mach(5000.0, 0.4, "jsbsim")
@@ -91,8 +117,11 @@ def test_a_table_at_one_key_remembers_the_value_of_that_key_only():
     for a, b in rng.uniform(-0.5, 2.5, (50, 2)):
         for keys in ((a, b), (np.float64(a), b), (np.array([a]), np.array([b])), (np.array(a), np.array(b))):
             v1, v2 = t(*keys), t(*keys)   # the second from the memo
-            ref = fresh._value(keys, None)
-            assert np.array_equal(v1, ref) and np.array_equal(v2, ref) and np.shape(v2) == np.shape(ref)
+            # the same keys, twice, through the path of a key per point (no memo)
+            ref = fresh(*(np.full(2, float(np.asarray(k).reshape(-1)[0])) for k in keys))[0]
+            shape = np.broadcast(*keys).shape
+            assert np.array_equal(np.ravel(v1), [ref]) and np.array_equal(np.ravel(v2), [ref])
+            assert np.shape(v1) == np.shape(v2) == shape
     assert t(0.1, 0.5) != t(0.2, 0.5)
 
 

@@ -227,11 +227,15 @@ class Bank:
 
     def read(self, keys, env):
         """The values (T, N) of the tables ((T,) for scalar keys) and the keys' cells, computed on
-        the first read in ``env`` (every table of a bank reads the same property values)."""
+        the first read in ``env`` and reused while the keys are the same.  Every table of a bank
+        reads the same properties (``functions.bank_tables`` groups them so), but a property can
+        change within one evaluation (a flight-control channel writing what a table reads), so
+        the reuse is checked on the key values themselves, not assumed."""
         got = env.banks.get(id(self))
-        if got is None:
-            cells = [br.locate(key, env) for br, key in zip(self.breaks, keys)]
-            data = self.data
-            vals = _multilinear(lambda i: data.take(i, axis=1), self.live, self.strides, self.offsets, cells)
-            got = env.banks[id(self)] = (vals, cells)
-        return got
+        if got is not None and all(np.array_equal(k, c) for k, c in zip(keys, got[0])):
+            return got[1], got[2]
+        cells = [br.locate(key, env) for br, key in zip(self.breaks, keys)]
+        data = self.data
+        vals = _multilinear(lambda i: data.take(i, axis=1), self.live, self.strides, self.offsets, cells)
+        env.banks[id(self)] = (tuple(np.array(k) for k in keys), vals, cells)   # copies: what was read
+        return vals, cells
