@@ -53,6 +53,7 @@ class Newton:
         self.stop_hi = np.minimum(soft_hi, problem.hard_upper)
         self.active = np.arange(N)
         self.before = np.full((N, k), np.nan)  # each point's iterate two steps back (the cycle check)
+        self.before3 = np.full((N, k), np.nan)  # and three steps back
         self.last = np.full((N, k), np.nan)
         self.left = []   # points stopped since the last ``due()``
         self.is_conv = np.zeros(N, dtype=bool)
@@ -97,12 +98,17 @@ class Newton:
             mark_limit(system, o, za[out], over[out], za[out] > _rows(self.problem.lower, o) + 0.5 * _rows(self.problem.range, o),
                        self.status, self.limit, self.limit_side, self.limit_value)
         done = (factor >= 1.0) & (rel < options.step_tol) & ~bad & ~out & ~retry
-        # a Newton step (a fresh Jacobian) that lands where the point was two steps before, to the
-        # convergence tolerance, repeats for ever: Newton's map is deterministic.  Stopped, not
-        # converged (the f16's flap switch at alpha 5 deg: the loads jump across the equilibrium)
+        # a Newton step (a fresh Jacobian) that lands where the point was two or three steps before
+        # (after fresh steps only), to the convergence tolerance, repeats for ever: Newton's map is
+        # deterministic.  Stopped, not converged (the f16's flap switch at alpha 5 deg: the loads
+        # jump across the equilibrium; period 3: points of bench/live.py's x_cg sweep past a fold)
         fresh = ~(jac.kept[active] | retry | bad | out | done)
-        cycles = fresh & (np.max(np.abs(za - self.before[active]) / r, axis=1) <= options.step_tol)
-        self.before[active], self.last[active] = np.where(fresh[:, None], self.last[active], np.nan), za
+        before, before3 = self.before[active], self.before3[active]
+        cycles = fresh & ((np.max(np.abs(za - before) / r, axis=1) <= options.step_tol)
+                          | (np.max(np.abs(za - before3) / r, axis=1) <= options.step_tol))
+        keep = fresh[:, None]
+        self.before3[active] = np.where(keep, before, np.nan)
+        self.before[active], self.last[active] = np.where(keep, self.last[active], np.nan), za
         self.is_conv[active[done]] = True
         stops = bad | out | done | cycles
         self.left.append(active[stops])

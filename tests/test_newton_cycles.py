@@ -1,4 +1,5 @@
-"""Newton stops a point whose iterate returns to where it was two steps before (engine/newton.py).
+"""Newton stops a point whose iterate returns to where it was two or three steps before
+(engine/newton.py).
 
 Newton's map is deterministic: once an iterate repeats, the point cycles for as many iterations
 as it is allowed and never converges.  Two cases: the textbook cubic x^3 - 2x + 2, whose Newton
@@ -49,6 +50,32 @@ def test_a_two_cycle_is_stopped_and_a_converging_point_is_not():
     assert b.status[1] == ATTAINABLE and b.converged[1]
     assert abs(b.x[1, 0] - (-1.7692923542386314)) < 1e-9
     assert b.residual_norm[1] <= opts.residual_tol
+
+
+class ThreeCycle(Cubic):
+    """A piecewise linear f without a root whose Newton map takes 0 to 1, 1 to 2 and 2 back to 0:
+    on x < 0.5 f = x - 1, on 0.5 <= x < 1.5 f = x - 2, on x >= 1.5 f = x (each piece's own root lies
+    in another piece).  Its forward-difference slopes are the pieces' slopes, 1: Newton jumps to the
+    piece's root exactly."""
+
+    def residual(self, z, y, blocks=None):
+        x = z[:, 0]
+        f = np.where(x < 0.5, x - 1.0, np.where(x < 1.5, x - 2.0, x))
+        return np.stack([f, z[:, 1] - y[:, 0]], axis=1)
+
+
+def test_a_three_cycle_is_stopped():
+    prob = ThreeCycle()
+    z0 = np.array([[0.0, 0.0], [3.0, 0.0]])
+    opts = TrimOptions(max_iterations=200)
+    b = prob.solve(np.zeros((2, 1)), z0, opts, linearize_result=False)
+    # from 0: 0, 1, 2, 0, 1, ... stopped when the iterate is back at 0 (3 steps) or on the next
+    # repeat, not after 200; without the period-3 check it ran to 200
+    for i in (0, 1):   # from 3: one step to 0 first (f = x there), then the same cycle
+        assert b.status[i] == NOT_CONVERGED and not b.converged[i]
+        assert b.iterations[i] <= 5
+        assert np.min(np.abs(b.x[i, 0] - np.array([0.0, 1.0, 2.0]))) < 1e-9   # stopped on the cycle
+        assert b.residual_norm[i] >= 1.0 - 1e-9   # |f| is 1, 1 and 2 on the cycle: no root
 
 
 @pytest.fixture(scope="module")
