@@ -3,6 +3,7 @@ coarse multi-start that ``compute`` runs per section or stack slice (see ``compu
 docstring for the algorithm), and the per-point state they fill.  ``grid`` is a ``compute.Grid``."""
 from __future__ import annotations
 
+import functools
 import itertools
 import math
 
@@ -65,11 +66,13 @@ class Progress:
             self.callback(min(1.0, done / self.total), message)
 
 
+@functools.lru_cache(maxsize=16)
 def neighbours(shape, axes=None):
     """Neighbour directions within the given axes (all by default): (flat offset, validity mask,
     is_face).  Face neighbours (one axis) come first, then diagonals (the corners of the 3 x 3
     block): with diagonals the flood reaches a point in Chebyshev rather than Manhattan
-    distance, so a 40 x 40 section fills in about half as many waves."""
+    distance, so a 40 x 40 section fills in about half as many waves.  Kept per (shape, axes),
+    masks read-only: a live drag step asks three times (its flood, ``front``), 1 ms each."""
     P = math.prod(shape)
     axes = tuple(range(len(shape))) if axes is None else tuple(axes)
     grid_idx = np.unravel_index(np.arange(P), shape)
@@ -83,9 +86,10 @@ def neighbours(shape, axes=None):
         for d, s_ in zip(axes, steps):
             off += s_ * strides[d]
             ok &= (grid_idx[d] + s_ >= 0) & (grid_idx[d] + s_ < shape[d])
+        ok.flags.writeable = False
         out.append((off, ok, sum(map(abs, steps)) == 1))
     out.sort(key=lambda t: not t[2])
-    return out
+    return tuple(out)
 
 
 def flood(grid, st: "State", points: np.ndarray, options: TrimOptions, progress, done_before: int,
