@@ -29,7 +29,7 @@ MAX_EXTRAPOLATION = 2.0  # a seed is extrapolated at most this many times the la
 ORDER = 2  # the predictor's polynomial degree (the sections it goes through: ORDER + 1)
 # a higher order's term smaller than this (of a range) is the solutions' noise: ten times a drag
 # step's Newton tolerance (warm.DRAG_TOL)
-CURVATURE = 1e-5
+CURVATURE = 2e-5
 # the scalars a drag moves (besides the fixed values); everything else in the spec must be equal
 MOVED = ("mach", "altitude", "x_cg", "h_x", "mass")
 

@@ -48,11 +48,18 @@ from .status import Status
 
 ATTAINABLE = Status.ATTAINABLE
 # a drag step's Newton tolerances (steps relative to the ranges, residual): its classes need far
-# less than the exact step's 1e-10 and 1e-9, which the exact step then reaches in one or two steps
-DRAG_TOL = 1e-6
+# less than the exact step's 1e-10 and 1e-9, which the exact step then reaches in one or two steps.
+# 2e-6 rather than 1e-6: a Mach step of bench/live.py's section then stops its seeds after one
+# Newton step (3.8 model calls a step instead of 5.2), with the same labels over both sweeps
+DRAG_TOL = 2e-6
 # and at most this many Newton iterations: a predicted seed converges in one to three, a point that
 # has not after 12 has lost its equilibrium (the same labels over bench/live.py's sweeps as with 30)
 DRAG_ITERATIONS = 12
+# a drag step's seeds get at most this many: over both sweeps of bench/live.py 15 of 43,700
+# converged seeds took 5 (the flood then reaches them from their neighbours), none more, while the
+# seeds of points that lost their equilibrium ran 6 or 8 before they stopped, and the step's flood
+# waited for them (x_cg sweep: 12.1 -> 11.3 model calls a step, the same labels)
+SEED_ITERATIONS = 4
 
 
 def drag_options(options):
@@ -125,7 +132,8 @@ def warm_fill(grid, st, warm, options, progress, alternates: list, flood, multis
         raise ValueError("warm_fill needs a warm start's grid: Grid(spec, aircraft, warm=True)")
     st.keep_jacobians()
     if idx.size:
-        st.store(idx, grid.solve(idx, seeds, options, jacobian_inverse=jac))
+        seed_options = replace(options, max_iterations=min(options.max_iterations, SEED_ITERATIONS)) if step else options
+        st.store(idx, grid.solve(idx, seeds, seed_options, jacobian_inverse=jac))
     warm_z = st.z.copy()
     warm_ok = st.status == ATTAINABLE
     progress(int(np.sum(st.converged)), "warm start")
