@@ -15,6 +15,12 @@ import numpy as np
 from .reuse import Jacobians
 from .status import ATTAINABLE, CONTROL_SATURATED, NOT_CONVERGED, SINGULAR_JACOBIAN, STATE_OUTSIDE
 
+# Newton's cycles stopped besides the exact two-cycle check: periods, and how closely a period's
+# iterates must repeat, relative to its shortest step (the cycles of bench/live.py's section repeat to
+# 1e-8 of their steps; a converging point's iterates never come back closer than its steps)
+CYCLE_PERIODS = (2, 3, 4)
+CYCLE_RATIO = 1e-6
+
 
 def newton(problem, y: np.ndarray, z: np.ndarray, options, jac=None) -> dict:
     """Iterate every row of z (N, k) towards f = 0, g = y; z is updated in place.  Returns the
@@ -54,6 +60,9 @@ class Newton:
         self.active = np.arange(N)
         self.before = np.full((N, k), np.nan)  # each point's iterate two steps back (the cycle check)
         self.before3 = np.full((N, k), np.nan)  # and three steps back
+        self.trail = np.full((2 * max(CYCLE_PERIODS, default=1), N, k), np.nan)  # the last iterates (a ring)
+        self.trail[0] = z
+        self.run = np.zeros(N, dtype=np.int16)  # fresh steps in a row that led to the current iterate
         self.last = np.full((N, k), np.nan)
         self.left = []   # points stopped since the last ``due()``
         self.is_conv = np.zeros(N, dtype=bool)
@@ -106,6 +115,7 @@ class Newton:
         before, before3 = self.before[active], self.before3[active]
         cycles = fresh & ((np.max(np.abs(za - before) / r, axis=1) <= options.step_tol)
                           | (np.max(np.abs(za - before3) / r, axis=1) <= options.step_tol))
+        cycles |= self._repeats(active, za, fresh, r)
         keep = fresh[:, None]
         self.before3[active] = np.where(keep, before, np.nan)
         self.before[active], self.last[active] = np.where(keep, self.last[active], np.nan), za
@@ -114,6 +124,31 @@ class Newton:
         self.left.append(active[stops])
         self.active = active[~stops]
         self.count += 1
+
+    def _repeats(self, active, za, fresh, r) -> np.ndarray:
+        """The points (of ``active``, at their new iterates za) whose last ``2 p`` iterates, all
+        from fresh steps, are a cycle of period p in ``CYCLE_PERIODS`` traversed twice: each of the
+        last p iterates within ``CYCLE_RATIO`` of the cycle's shortest step of the one p steps before.
+        Newton's map is deterministic; a point on such a cycle (steps of a tenth of the ranges that
+        repeat to 1e-9, the f16-sl's discontinuous tables: period 2 and 3) would run to the
+        iteration limit and end not converged, as it does when stopped here."""
+        L = self.trail.shape[0]
+        t = self.count + 1  # the index of the new iterates
+        self.trail[t % L, active] = za
+        run = self.run[active] = np.where(fresh, self.run[active] + 1, 0)
+        out = np.zeros(active.size, dtype=bool)
+        # only points that took L - 1 fresh steps in a row (most have converged by then): all periods
+        cand = np.flatnonzero(run >= L - 1) if CYCLE_PERIODS else active[:0]
+        if cand.size == 0:
+            return out
+        pts, rc = active[cand], r if np.ndim(r) == 1 else r[cand]
+        it = self.trail[((t - np.arange(L)) % L)[:, None], pts[None, :]]  # z_t, z_t-1, ..., z_t-L+1
+        dist = lambda a, b: np.max(np.abs(it[a] - it[b]) / rc, axis=-1)  # noqa: E731
+        steps = dist(slice(0, L - 1), slice(1, L))  # (L - 1, C): each step's size
+        for p in CYCLE_PERIODS:
+            back = np.max(dist(slice(0, p), slice(p, 2 * p)), axis=0)
+            out[cand] |= back <= CYCLE_RATIO * np.min(steps[:p], axis=0)
+        return out
 
     def due(self) -> np.ndarray:
         """The points whose final residual is due: stopped since the last call, and once the

@@ -1,5 +1,5 @@
-"""Newton stops a point whose iterate returns to where it was two or three steps before
-(engine/newton.py).
+"""Newton stops a point whose iterate returns to where it was two or three steps before, or that goes
+round a cycle of period 2 to 4 twice to within a millionth of its steps (engine/newton.py).
 
 Newton's map is deterministic: once an iterate repeats, the point cycles for as many iterations
 as it is allowed and never converges.  Two cases: the textbook cubic x^3 - 2x + 2, whose Newton
@@ -124,3 +124,39 @@ def test_the_kept_inverse_path_is_not_stopped_by_its_retries(f16):
         y2, np.concatenate([first.x, first.u], axis=1), TrimOptions(), linearize_result=False,
         jacobian_inverse=first.jacobian_inverse)
     assert np.all(seeded.status == ATTAINABLE) and np.all(seeded.residual_norm <= 1e-9)
+
+
+class DoubleRoot(Cubic):
+    """f(x) = (x - 1)^2: a double root, which Newton approaches linearly (the error halves each
+    step), a long run of fresh steps none of which comes back."""
+
+    def residual(self, z, y, blocks=None):
+        x = z[:, 0]
+        return np.stack([(x - 1.0) ** 2, z[:, 1] - y[:, 0]], axis=1)
+
+
+def test_a_slowly_converging_point_is_not_taken_for_a_cycle():
+    b = DoubleRoot().solve(np.zeros((1, 1)), np.array([[3.0, 0.0]]), TrimOptions(max_iterations=100),
+                           linearize_result=False)
+    assert b.status[0] == ATTAINABLE and b.iterations[0] > 20  # the cycle checks saw every step of it
+    assert abs(b.x[0, 0] - 1.0) < 1e-7  # a double root: the error is about the square root of the residual's
+
+
+def test_the_cycle_stop_changes_no_label_of_a_section_and_saves_iterations(monkeypatch):
+    """bench/live.py's 40 x 40 reduced f16-sl section at x_cg 0.40, cold: points whose iterates go
+    round a 2- or 3-cycle that repeats only to 1e-9 (steps of a tenth of the ranges; above the
+    exact checks' step_tol) are stopped there instead of at the iteration limit; every point's
+    status and stability is the same as without the stop."""
+    import aeset.engine.newton as newton_module
+    from aeset.engine.compute import AxisSpec, SectionSpec, compute
+
+    spec = SectionSpec("f16-sl", "reduced", ("alpha", "beta", "omega_v"),
+                       (AxisSpec("alpha", -10 * DEG, 45 * DEG, 40), AxisSpec("beta", -20 * DEG, 20 * DEG, 40)),
+                       fixed=(("omega_v", 0.0),), altitude=5000.0, mach=0.4, x_cg=0.40)
+    now = compute(spec, boundaries=False, point_analysis=False)
+    monkeypatch.setattr(newton_module, "CYCLE_PERIODS", ())
+    before = compute(spec, boundaries=False, point_analysis=False)
+    assert np.array_equal(now["status"], before["status"])
+    assert np.array_equal(now["stability"], before["stability"])
+    # 5920 against 6823 iterations, 299 against 383 Newton passes (2026-12-20)
+    assert now["iterations"].sum() < before["iterations"].sum() - 400
