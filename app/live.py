@@ -11,9 +11,9 @@ and each fixed maneuver parameter.  Dragging one:
   (``compute(..., warm_start=shown, multistart=False, boundaries=False)``), applied through the
   state chain (``Chain.step_section``: a new generation, the clicked point kept) and drawn in
   place (``View.update_markers``: markers keep their positions and change class);
-- when the user lets go, the page says so (``RELEASE_JS``: the slider and the value it sent
-  last, right after viser's throttle sent it, through the folder's hidden release field) and
-  the exact section at that value follows at once: from the memory or disk cache, else computed
+- when the user lets go, the page says so at once (``RELEASE_JS``: the slider and the value its
+  thumb ended on, through the folder's hidden release field; the slider's last message, which
+  viser's throttle may send after it, is then in hand) and the exact section at that value follows: from the memory or disk cache, else computed
   with the coarse multi-start and boundary curves (the cold compute's set, ``aeset.engine.warm``),
   shown, and stored in the cache.  A new target cancels it.  Without that message (keys, a page
   without the script) the exact section follows once no newer target has come for a rest
@@ -170,7 +170,8 @@ class LiveWorker:
         the drag step in flight give up (``cancel_step``: the exact step, warm-started from the
         section shown, is due now); of the target in hand (the last slider message's value: the
         page sends its release after it) it only ends the rest, and an exact step running for
-        it goes on."""
+        it goes on.  The page names the value at once, so the slider's last message can come
+        after its release: a message of the released target is then in hand, and ignored."""
         with self._cond:
             if final:
                 self.releases += 1
@@ -180,6 +181,8 @@ class LiveWorker:
                         self._released = True
                         self._cond.notify()
                     return
+            elif target == self._last and self._released:
+                return  # the slider's last message after its release (viser's throttle held it): in hand
             self._pending, self._last, self._released = target, target, final
             now = time.monotonic()
             gap = now - self._stamp
@@ -261,38 +264,58 @@ class LiveWorker:
             self.steps += 1
 
 
-# the page's side of a release: after a mouse (or touch) down on a slider, the mouse up (or a key's
-# up on a focused slider) waits for
-# the slider's last value to leave viser's 50 ms throttle (or 60 ms, when none was held back), then
-# names the slider and that value in the Live folder's hidden release field (sent directly, not
-# through the throttle, which keeps one message of all the inputs).  ``sendMessage`` is wrapped by a
-# property: viser assigns it anew on each connection.
+# the page's side of a release: after a mouse (or touch) down on a slider, the mouse up (or a key's up on a
+# focused slider) names the slider and the value its thumb ended on (its aria-valuenow) at once, in the
+# Live folder's hidden release field (sent directly, not through viser's 50 ms throttle, which keeps one
+# message of all the inputs).  The throttle may still hold the slider's last value: it leaves within
+# ``RELEASE_WATCH_MS``, and if it differs from the one named (the thumb not yet redrawn) it is named
+# again.  A page without the thumb's value names the last value sent once the throttle sent it (or
+# after ``RELEASE_WAIT_MS``, when none was held back).  ``sendMessage`` is wrapped by a property: viser
+# assigns it anew on each connection.
 RELEASE_WAIT_MS = 60
+RELEASE_WATCH_MS = 120
 RELEASE_JS = """(function release(n) {
   const m = window.__viserMutable;
   if (!m || typeof m.sendMessage !== "function") { if (n < 300) setTimeout(() => release(n + 1), 100); return; }
-  const R = window.__aesetRelease = window.__aesetRelease || {field: null, count: 0, sent: 0};
+  const R = window.__aesetRelease = window.__aesetRelease || {field: null, count: 0, sent: 0, early: 0};
   R.field = %r;
   if (R.installed) return;
   R.installed = true;
   const last = {};  // slider id -> the last value sent for it
-  let real = m.sendMessage, down = null, held = null, timer = null;
-  const name = (id) => {
-    clearTimeout(timer); held = null;
-    if (!(id in last) || !R.field) return;
+  let real = m.sendMessage, down = null, held = null, timer = null, watch = null;
+  const post = (id, v) => {
+    if (!R.field) return;
     R.sent++;
-    real({type: "GuiUpdateMessage", uuid: R.field, updates: {value: id + " " + last[id] + " " + (++R.count)}});
+    real({type: "GuiUpdateMessage", uuid: R.field, updates: {value: id + " " + v + " " + (++R.count)}});
+  };
+  const name = (id) => { clearTimeout(timer); held = null; if (id in last) post(id, last[id]); };
+  const thumb = (id) => {  // the value the slider's thumb shows, or null
+    const root = document.getElementById(id);
+    const t = root && root.querySelector("[aria-valuenow]");
+    const v = t ? parseFloat(t.getAttribute("aria-valuenow")) : NaN;
+    return Number.isFinite(v) ? v : null;
   };
   const wrapped = (msg) => {
     real(msg);
     if (msg && msg.type === "GuiUpdateMessage" && msg.uuid !== R.field && msg.updates && typeof msg.updates.value === "number") {
-      last[msg.uuid] = msg.updates.value;
-      if (held === msg.uuid) name(msg.uuid);
+      const id = msg.uuid, v = msg.updates.value;
+      last[id] = v;
+      if (held === id) name(id);
+      if (watch && watch.id === id && performance.now() < watch.until && v !== watch.v) { watch.v = v; post(id, v); }
     }
   };
   Object.defineProperty(m, "sendMessage", {get: () => wrapped, set: (f) => { real = f; }, configurable: true});
   const press = (e) => { const el = e.target && e.target.closest ? e.target.closest(".mantine-Slider-root") : null; down = el ? el.id : null; };
-  const lift = () => { if (!down) return; held = down; down = null; clearTimeout(timer); timer = setTimeout(() => name(held), %d); };
+  const lift = () => {
+    if (!down) return;
+    const id = down, v = thumb(id);
+    down = null; clearTimeout(timer);
+    if (!(id in last)) return;  // the slider never sent a value: nothing to let go of
+    if (v === null) { held = id; timer = setTimeout(() => name(held), %d); return; }
+    held = null; R.early++;
+    watch = {id: id, v: v, until: performance.now() + %d};
+    post(id, v);
+  };
   addEventListener("mousedown", press, true); addEventListener("touchstart", press, true);
   addEventListener("mouseup", lift, true); addEventListener("touchend", lift, true);
   addEventListener("keyup", (e) => { press(e); lift(); }, true);  // arrow keys on a focused slider
@@ -316,7 +339,7 @@ class LivePanel:
         from viser import _messages
 
         gui._websock_interface.queue_message(_messages.RunJavascriptMessage(
-            source=RELEASE_JS % (self.h_release._impl.uuid, RELEASE_WAIT_MS)))
+            source=RELEASE_JS % (self.h_release._impl.uuid, RELEASE_WAIT_MS, RELEASE_WATCH_MS)))
 
     def _released(self, event) -> None:
         """The page's release message: 'slider-id value count'."""

@@ -810,6 +810,67 @@ def test_a_live_drag_changes_the_markers_and_ends_on_the_exact_section(tab):
             want.pop(k)
 
 
+def test_a_live_release_names_the_thumbs_value_at_once_and_the_drag_ends_there(tab):
+    """The mouse up names the value the slider's thumb shows at once (app/live.py RELEASE_JS), not
+    after viser's 50 ms throttle.  The drag's last two moves and the mouse up come in one task of the
+    page, so the throttle still holds the last move's value when the mouse goes up (and the thumb
+    may not show it yet): whatever the page named first, the tab ends on the exact section at the
+    value the thumb ended on, computed once the throttle let that value go, and a slider message
+    that repeats the released value after the release starts no drag step."""
+    from aeset.app.live import live_spec
+    from aeset.engine.compute import compute
+
+    s = tab.session
+    tab.set_folder("Live", True)
+    h = s.live_panel.sliders["x_cg"]
+    track = tab.page.locator(f"[id='{h._impl.uuid}']")
+    track.scroll_into_view_if_needed()
+    box = track.bounding_box()
+    lo, hi = float(h.min), float(h.max)
+    y = box["y"] + box["height"] / 2
+    px = lambda v: box["x"] + (v - lo) / (hi - lo) * box["width"]  # noqa: E731
+    seen, runs, request, step = [], [], s.live_worker.request, s.live_worker._step
+
+    def recorded(target, final=False):
+        seen.append((target[0]["x_cg"], final, len(runs)))
+        request(target, final)
+
+    def run(target, final):
+        runs.append((target[0]["x_cg"], final))
+        step(target, final)
+    s.live_worker.request, s.live_worker._step = recorded, run
+    start = float(h.value)
+    tab.page.mouse.move(px(start), y)
+    tab.page.mouse.down()
+    for v in np.linspace(start, start + 0.04, 5)[1:]:
+        tab.page.mouse.move(px(v), y)
+        time.sleep(0.05)
+    time.sleep(EDIT_PAUSE)
+    early = tab.page.evaluate("() => window.__aesetRelease.early")
+    tab.page.evaluate("""([x1, x2, y]) => {
+      const at = (type, x) => new MouseEvent(type, {clientX: x, clientY: y, bubbles: true, view: window});
+      document.dispatchEvent(at("mousemove", x1));
+      document.dispatchEvent(at("mousemove", x2));
+      window.dispatchEvent(at("mouseup", x2));
+    }""", [px(start + 0.06), px(start + 0.08), y])
+    time.sleep(4 * EDIT_PAUSE)  # the throttle's held value, and the release it may bring
+    assert s.live_wait(120)
+    final = float(track.locator("[role=slider]").get_attribute("aria-valuenow"))
+    assert final > start + 0.07, (start, final)
+    assert tab.page.evaluate("() => window.__aesetRelease.early") == early + 1  # named at the mouse up
+    releases = [(v, n) for v, f, n in seen if f]
+    assert releases and releases[-1][0] == pytest.approx(final, abs=1e-9), seen
+    assert s.live_values["x_cg"] == pytest.approx(final, abs=1e-9)
+    assert not s.error, s.message
+    assert s.section_source == f"exact x_cg {final:.6g}"
+    # the last step run is the exact one at the final value, and no drag step ran after the last release
+    assert runs[-1] == (pytest.approx(final, abs=1e-9), True), runs
+    assert all(f for _, f in runs[releases[-1][1]:]), (runs, seen)
+    cold = compute(live_spec(s.live_base, s.live_values))
+    same = (s.section["status"] == cold["status"]) & (s.section["stability"] == cold["stability"])
+    assert np.mean(same) >= 0.995  # issue 18's criterion for a warm-started set
+
+
 def test_alternates_are_marked_in_the_scene_and_listed_at_a_click(tab, two_branch_section):
     """Issue 11.12 on a section with real alternates (tests/test_alternates.py): the F/A-18
     HARV's n_z x n_y section, two trims at most points.  The legend counts them, the canvas

@@ -241,9 +241,39 @@ def test_after_a_release_the_rest_is_only_a_fallback(monkeypatch):
     assert seen == [(1, True), (2, False), (3, False), (3, True)], seen
 
 
+def test_the_sliders_last_message_after_its_release_is_in_hand(monkeypatch):
+    """The page names the released value at once (``RELEASE_JS``), so viser's throttle can send the
+    slider's last message after the release: that message repeats the released target and starts
+    nothing (no drag step, the exact step running for it is not cancelled); a new value after it
+    is a new drag's step as ever."""
+    monkeypatch.setattr(live, "REST_RELEASED", 5.0)
+    seen, gate, started = [], threading.Event(), threading.Event()
+
+    def step(target, final):
+        seen.append((target, final))
+        if final and target == 1:
+            started.set()
+            gate.wait(10)
+            seen.append(("cancelled", w.cancel_final.is_set()))
+
+    w = LiveWorker(step, "test")
+    w.request(1, final=True)
+    assert started.wait(10)
+    w.request(1)  # the throttle's held message, after the release
+    gate.set()
+    assert w.wait_idle(10)
+    w.request(2)  # the next drag
+    w.request(2, final=True)
+    assert w.wait_idle(10)
+    w.close()
+    assert seen[:2] == [(1, True), ("cancelled", False)], seen
+    assert [x for x in seen[2:] if x[0] == 1] == [], seen  # nothing more for the released value
+    assert seen[-1] == (2, True), seen
+
+
 def test_the_page_names_the_released_slider_and_its_last_value():
-    """``RELEASE_JS``: the release message names the slider and the value it sent last, after
-    that message (the page's side is exercised by the browser's live test); the panel parses it."""
+    """``RELEASE_JS``: the release message names the slider and the value its thumb ended on (the
+    page's side is exercised by the browser's live tests); the panel parses it."""
     assert "GuiUpdateMessage" in live.RELEASE_JS and ".mantine-Slider-root" in live.RELEASE_JS
     got = []
 
