@@ -9,6 +9,7 @@ import numpy as np
 
 from .equations import LOADS_STATES, Dynamics
 from .handling import empty_point_arrays, point_arrays
+from .inertia import classes
 from .stability import NOT_CLASSIFIED, classify
 
 if TYPE_CHECKING:
@@ -87,15 +88,15 @@ def fill_linearization(out: dict, idx: np.ndarray, problem: "TrimProblem", x: np
     """Linearise the equilibria (x, u) and write A, B, eigen-decomposition, class and the
     breakpoint flag into rows idx of ``out`` (from ``empty_linearization``).  Without
     ``point_analysis`` only A (``state_matrix``: the same central differences over the states
-    alone), the eigenvalues and the class (a live drag step, which shows the class): B, the
-    eigenvectors, mode names, participation, levels and breakpoint flag stay unset.  Without
+    alone) and the class (a live drag step, which shows the class), with the eigenvalues only of the
+    points whose class needed them (``inertia.classes``; ``Section["eigenvalues"]`` computes the
+    rest when read): B, the eigenvectors, mode names, participation, levels and breakpoint flag
+    stay unset.  Without
     ``modes`` the mode names, participation factors and levels stay unset (a ``TrimBatch``
     keeps none of them)."""
-    if not point_analysis:
+    if not point_analysis:   # the class certified where it can be (engine/inertia.py), else eigvals
         A = state_matrix(problem, x, u)
-        w = np.linalg.eigvals(A)
-        out["A"][idx], out["eigenvalues"][idx] = A, w
-        out["stability"][idx] = classify(w)
+        out["A"][idx], (out["stability"][idx], out["eigenvalues"][idx], _) = A, classes(A)
         return
     A, B, Ap, Am = linearize(problem, x, u, sides=True)
     w, v = np.linalg.eig(A)

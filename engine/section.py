@@ -88,7 +88,20 @@ class Section:
         return tuple(a.name for a in self.axes)
 
     def __getitem__(self, name: str) -> np.ndarray:
+        if name == "eigenvalues":
+            self.complete_eigenvalues()
         return self.data[name]
+
+    def complete_eigenvalues(self) -> None:
+        """A live drag step's section (``attrs["point_analysis"]`` 0) holds the eigenvalues only of the
+        points whose class needed them (``engine/inertia.py``); the others, eig of the stored A, are
+        computed here when they are first read, and before the section is written."""
+        if self.attrs.get("point_analysis", 1) or "eigenvalues" not in self.data or "A" not in self.data:
+            return
+        ev, A = self.data["eigenvalues"], self.data["A"]
+        missing = self.attainable & np.any(np.isnan(ev), axis=-1) & np.all(np.isfinite(A), axis=(-2, -1))
+        if np.any(missing):
+            ev[missing] = np.linalg.eigvals(A[missing])
 
     @property
     def attainable(self) -> np.ndarray:
@@ -134,6 +147,7 @@ class Section:
     def point(self, index: tuple[int, ...]) -> dict:
         """Everything stored at one grid point, with the axis coordinates."""
         out = {a.name: float(a.values[i]) for a, i in zip(self.axes, index)}
+        self.complete_eigenvalues()
         for k in VARIABLES:
             out[k] = self.data[k][tuple(index)]
         return out
@@ -153,6 +167,7 @@ class Section:
         return atomic_write(path, buf.getbuffer())
 
     def _write(self, f) -> None:
+        self.complete_eigenvalues()
         for k, v in self._file_attrs().items():
             f.attrs[k] = v
         axes = [(a.name, a.values, a.units, {"long_name": a.name}) for a in self.axes]
@@ -253,6 +268,7 @@ class Section:
         eigenvalues and eigenvectors complex (in memory xarray holds complex; files cannot)."""
         import xarray as xr
 
+        self.complete_eigenvalues()
         coords = {a.name: ((a.name,), a.values, {"units": layout.cf_units(a.units), "long_name": a.name})
                   for a in self.axes}
         coords.update(layout.label_coords(self.states, self.controls, *self._element_units()))
