@@ -31,9 +31,16 @@ scene messages; the exact step at the end says it is over):
 - a drag step's frame is drawn at ``motion.MOTION_PIXELS`` of the pixel ratio (the motion
   script sets the ratio: ``app/motion.py``).
 
-The exact section's frames are drawn as any other (viser's settle window, the full pixel
-ratio).  A drag whose end never comes (a failed step) is over ``LIVE_HOLD_MS`` after its last
-step.  ``window.__aesetLive.enabled = false`` turns it off (the bench's baseline).
+The page learns of a drag from its first step's line, which comes after that step's scene
+messages (they have opened viser's settle window): the line closes the window, and the frame
+after React's commit shows the step.  The exact step that ends the drag is drawn the same way,
+one frame at the drag's ratio (resizing the drawing buffer costs a software-GL page tens of
+ms, and a full-ratio frame about a third more than a half-ratio one), then in full (viser's
+settle window at the full ratio) ``LIVE_SHARP_MS`` later, unless a new drag began meanwhile.
+A new selection during a drag is drawn in full at once.  A drag whose end never comes (a failed
+step) is over ``LIVE_HOLD_MS`` after its last step.  ``window.__aesetLive.enabled = false``
+turns it off (the bench's baseline), ``ends_low = false`` draws a drag's first step and its end
+as any scene update (the bench's 'last').
 """
 from __future__ import annotations
 
@@ -69,12 +76,16 @@ HIDE_BACKGROUND_JS = """(function hide(n) {
 RENDER_SETTLE_MS = 250  # viser 1.1.1's (client/src/App.tsx): LIVE_JS asks for one frame by shifting the clock it reads
 LIVE_TRIES = 3
 LIVE_HOLD_MS = 2000
+# the exact step that ends a drag is drawn as a drag step (one frame, the drag's pixel ratio: no
+# resize of the drawing buffer), and this long after it, with no step since, in full (viser's frames)
+LIVE_SHARP_MS = 250
 LIVE_JS = """(function live(n) {
   const m = window.__viserMutable;
   if (!m || !m.scene || !m.messageQueue) { if (n < 300) setTimeout(() => live(n + 1), 100); return; }
   if (window.__aesetLive) return;
-  const st = window.__aesetLive = {enabled: true, dragging: false, steps: 0, applied: 0, frames: 0, retries: 0, shown: 0, unshown: 0};
-  const SETTLE = %r, TRIES = %r, HOLD = %r, clock = performance.now.bind(performance);
+  const st = window.__aesetLive = {enabled: true, ends_low: true, dragging: false, settling: false, steps: 0, starts: 0, ends: 0, sharp: 0,
+                                   applied: 0, frames: 0, retries: 0, shown: 0, unshown: 0};
+  const SETTLE = %r, TRIES = %r, HOLD = %r, SHARP = %r, clock = performance.now.bind(performance);
   let orig = null, before = null, tries = 0, draining = false, timer = null;
   // one frame: viser's requestRender with its settle window made 0 ms long
   const one = () => { performance.now = () => clock() - SETTLE; try { orig(); } finally { performance.now = clock; } };
@@ -98,7 +109,7 @@ LIVE_JS = """(function live(n) {
   let drawn = 0, at = -1;
   const ch = new MessageChannel();
   ch.port1.onmessage = () => {
-    if (!(st.enabled && st.dragging)) { before = null; orig(); return; }  // the exact step: viser's own frames
+    if (!(st.enabled && (st.dragging || st.settling))) { before = null; orig(); return; }  // viser's own frames
     requestAnimationFrame(() => { if (drawn === at) one(); });
   };
   const later = () => queueMicrotask(() => ch.port2.postMessage(0));
@@ -122,13 +133,24 @@ LIVE_JS = """(function live(n) {
       orig = m.requestRender; m.requestRender = request; request.__aesetLive = true;
     }
   };
-  st.step = (dragging) => {  // a drag step's scene messages say whether the drag goes on (sent by the server)
+  const sharp = () => { st.settling = false; st.sharp++; if (orig) orig(); };  // the full ratio, viser's frames
+  // a drag step's scene messages say whether the drag goes on (sent by the server); ``settle``: its
+  // end (the exact step) is drawn as a drag step, then in full SHARP ms later (a new selection: at once)
+  st.step = (dragging, settle) => {
     install();
     clearTimeout(timer);
+    const was = st.dragging || st.settling;
     st.dragging = !!dragging;
+    st.settling = false;
     if (st.dragging) {
       st.steps++;
-      timer = setTimeout(() => { st.dragging = false; if (orig) orig(); }, HOLD);
+      // the drag's first step: its batch came before this line and opened viser's settle window
+      // (frames at the full ratio for 250 ms); closed now, the frame after React's commit shows it
+      if (!was && st.enabled && st.ends_low && orig) { st.starts++; one(); }
+      timer = setTimeout(() => { st.dragging = false; sharp(); }, HOLD);
+    } else if (was && st.enabled) {
+      st.ends++;
+      if (settle && st.ends_low) { st.settling = true; timer = setTimeout(sharp, SHARP); } else sharp();
     }
   };
   const prev = m.scene.onBeforeRender;
@@ -143,14 +165,16 @@ LIVE_JS = """(function live(n) {
     }
     if (typeof prev === "function") return prev.apply(this, arguments);
   };
-})(0);""" % (RENDER_SETTLE_MS, LIVE_TRIES, LIVE_HOLD_MS)
+})(0);""" % (RENDER_SETTLE_MS, LIVE_TRIES, LIVE_HOLD_MS, LIVE_SHARP_MS)
 
 
-def live_frames(client, dragging: bool) -> None:
+def live_frames(client, dragging: bool, settle: bool = True) -> None:
     """Tell ``client``'s page whether a live drag goes on (``LIVE_JS``), in order with the scene
-    messages queued around it."""
+    messages queued around it; the end of a drag (``dragging`` False) with ``settle`` is drawn at the
+    drag's pixel ratio first and in full ``LIVE_SHARP_MS`` later, without at once in full."""
+    js = lambda b: "true" if b else "false"  # noqa: E731
     client._websock_connection.queue_message(_messages.RunJavascriptMessage(
-        source=f"window.__aesetLive && window.__aesetLive.step({'true' if dragging else 'false'})"))
+        source=f"window.__aesetLive && window.__aesetLive.step({js(dragging)}, {js(settle)})"))
 
 
 def configure(client) -> None:

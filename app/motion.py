@@ -15,8 +15,8 @@ frame with the previous frame's: in a frame whose camera moved (in it or less th
 layer's nodes ``/aeset/L<k>/...``, draws at ``MOTION_PIXELS`` of the pixel ratio (a stack at
 ``MOTION_PIXELS_STACK``) and a stack's translucent surfaces in one pass; in any other frame it
 leaves every node as the server set it, so the frame at rest is the full scene, drawn exactly
-as without the images (during a live drag, at half the pixel ratio until its exact step:
-``canvas.LIVE_JS``).  A moving frame asks for one more frame ``MOTION_HOLD_MS`` later, which
+as without the images (during a live drag, at half the pixel ratio until shortly after its exact
+step: ``canvas.LIVE_JS``).  A moving frame asks for one more frame ``MOTION_HOLD_MS`` later, which
 is the rest frame once the camera has stopped.  The frame, ticks, labels, curves, surfaces, pick ring and line stay as they are.
 
 The script also fixes the canvas's pixel ratio at the device's (viser's dev setting
@@ -100,7 +100,7 @@ MOTION_JS = """(function motion(n) {
       if (!name.startsWith(SURFACES) || !m.nodeRefFromName[name]) continue;
       m.nodeRefFromName[name].traverse((o) => { if (o.material) o.material.forceSinglePass = shown.size > 0; });
     }
-    const live = window.__aesetLive, drag = !!(live && live.enabled && live.dragging);  // a live drag's frames (app/canvas.py)
+    const live = window.__aesetLive, drag = !!(live && live.enabled && (live.dragging || live.settling));  // a live drag's frames (app/canvas.py)
     const ratio = shown.size ? rest() * (shown.size > 1 ? SHARE_STACK : SHARE) : drag ? rest() * SHARE : rest();
     if (renderer.getPixelRatio() !== ratio) renderer.setPixelRatio(ratio);
     if (!shown.size) return;

@@ -114,7 +114,7 @@ class View:
         self._clear()
         if self.dragging:  # another selection in the middle of a drag: its frames drawn as any
             self.dragging = False
-            canvas.live_frames(self.client, False)
+            canvas.live_frames(self.client, False, settle=False)
         self.section = section
         self.options = options
         if section is None:

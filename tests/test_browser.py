@@ -952,11 +952,28 @@ LIVE_STATE = """() => { const st = window.__aesetLive, c = window.__viserMutable
             ratio: c.width / c.clientWidth, url: c.toDataURL("image/png")}; }"""
 
 
+# from now on, each frame of the scene: its pixel ratio, the live script's state and how many
+# batches it has seen shown (after the page's hooks ran for the frame), and the pixels of each
+# frame drawn while a drag's end settles (read right after the render)
+FRAMES_JS = """() => { const m = window.__viserMutable, st = window.__aesetLive; window.__aeFrames = [];
+    const shown0 = st.shown, prev = m.scene.onBeforeRender;
+    m.scene.onBeforeRender = function (r) { const out = prev.apply(this, arguments);
+      if (!r.__aeWrapped) { const render = r.render; r.__aeWrapped = true;
+        r.render = function () { const o = render.apply(this, arguments); const f = window.__aeNext;
+          if (f) { window.__aeNext = null; f.url = r.domElement.toDataURL("image/png"); } return o; }; }
+      const f = {ratio: r.getPixelRatio() / (window.devicePixelRatio || 1), settling: !!st.settling, shown: st.shown,
+                 shown0: shown0, url: null};
+      window.__aeFrames.push(f);
+      if (f.settling) window.__aeNext = f;
+      return out; }; }"""
+
+
 def test_a_live_drag_step_is_drawn_in_one_frame_at_half_the_pixels_and_its_end_in_full(tab):
     """Issue 18.3 (app/canvas.py LIVE_JS).  A drag step's scene messages are applied at once and
     the next frame shows them (no frame of the old markers): its markers in their new classes'
     legend colours at their places, drawn at half the pixel ratio; the exact step that ends the
-    drag is drawn at the full ratio, its markers in their classes' colours."""
+    drag is first shown the same way, at the drag's ratio (no resize of the drawing buffer), its
+    markers in their classes' colours, and then at the full ratio."""
     from aeset.app import scene
     from aeset.app.motion import MOTION_PIXELS
 
@@ -996,12 +1013,24 @@ def test_a_live_drag_step_is_drawn_in_one_frame_at_half_the_pixels_and_its_end_i
     assert err and max(err.values()) <= 25, err
 
     held["on"] = False  # the drag's end: the exact section at the same value
+    tab.page.evaluate(FRAMES_JS)
     s.live_set("x_cg", lo)
     assert s.live_wait(120)
     assert s.section_source == f"exact x_cg {lo:.6g}", s.section_source
     wait_until(lambda: not tab.page.evaluate(LIVE_STATE)["dragging"], 30, "the drag's end in the page")
     wait_until(lambda: tab.page.evaluate(LIVE_STATE)["ratio"] == pytest.approx(1.0), 30, "a full frame")
     tab.wait_rendered(30)
+    # the exact step's batch was first shown by a frame at the drag's ratio (no resize), its
+    # markers in their classes' colours; the full-ratio frames came after it
+    frames = tab.page.evaluate("() => window.__aeFrames")
+    first = next((i for i, f in enumerate(frames) if f["shown"] > frames[0]["shown0"]), None)
+    assert first is not None, [{k: v for k, v in f.items() if k != "url"} for f in frames]
+    assert frames[first]["settling"] and frames[first]["ratio"] == pytest.approx(MOTION_PIXELS), frames[first]["ratio"]
+    assert frames[first]["url"], "the frame's pixels"
+    err = class_colour_errors(tab, s.section, lay, frames[first]["url"], frames[first]["ratio"])
+    assert err and max(err.values()) <= 25, err
+    full = [i for i, f in enumerate(frames) if f["ratio"] == pytest.approx(1.0)]
+    assert full and min(full) > first and not frames[min(full)]["settling"]
     got = tab.page.evaluate(LIVE_STATE)
     err = class_colour_errors(tab, s.section, lay, got["url"], got["ratio"])
     assert err and max(err.values()) <= 25, err
