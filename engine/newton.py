@@ -13,6 +13,7 @@ from __future__ import annotations
 import numpy as np
 
 from .reuse import Jacobians
+from .rowops import row_all, row_max, rows_finite
 from .status import ATTAINABLE, CONTROL_SATURATED, NOT_CONVERGED, SINGULAR_JACOBIAN, STATE_OUTSIDE
 
 # Newton's cycles stopped besides the exact two-cycle check: periods, and how closely a period's
@@ -83,16 +84,16 @@ class Newton:
         k = z.shape[1]
         za = z[active]
         r = _rows(self.problem.range, active)
-        lost = ~np.all(np.isfinite(F), axis=1)  # the equations themselves broke down
+        lost = ~rows_finite(F)  # the equations themselves broke down
         J[lost] = np.eye(k)
         F[lost] = 0.0
         dz, singular = jac.step(active, J, -F) if jac.record else solve_stack(J, -F)
-        bad = singular | ~np.all(np.isfinite(dz), axis=1) | lost
-        rel = np.max(np.abs(dz) / r, axis=1)
+        bad = singular | ~rows_finite(dz) | lost
+        rel = row_max(np.abs(dz) / r)
         factor = np.minimum(1.0, options.max_step / np.where(bad, 1.0, np.maximum(rel, 1e-300)))
         zn = za + np.where(bad[:, None], 0.0, factor[:, None] * dz)
         over = np.maximum((zn - _rows(self.stop_hi, active)) / r, (_rows(self.stop_lo, active) - zn) / r)
-        out = (np.max(over, axis=1) > 0) & ~bad
+        out = (row_max(over) > 0) & ~bad
         retry, back = jac.judge(active, za, rel, (bad & ~lost) | out | (factor < 1.0))
         if np.any(retry):  # a kept inverse's step not taken (engine/reuse.py)
             zn[retry], bad, out = back, bad & ~retry, out & ~retry
@@ -113,8 +114,8 @@ class Newton:
         # jump across the equilibrium; period 3: points of bench/live.py's x_cg sweep past a fold)
         fresh = ~(jac.kept[active] | retry | bad | out | done)
         before, before3 = self.before[active], self.before3[active]
-        cycles = fresh & ((np.max(np.abs(za - before) / r, axis=1) <= options.step_tol)
-                          | (np.max(np.abs(za - before3) / r, axis=1) <= options.step_tol))
+        cycles = fresh & ((row_max(np.abs(za - before) / r) <= options.step_tol)
+                          | (row_max(np.abs(za - before3) / r) <= options.step_tol))
         cycles |= self._repeats(active, za, fresh, r)
         keep = fresh[:, None]
         self.before3[active] = np.where(keep, before, np.nan)
@@ -168,7 +169,7 @@ class Newton:
         options, z = self.options, self.z
         residual_norm = self.residual_norm
         lower, upper, rng = self.problem.lower, self.problem.upper, self.problem.range
-        residual_norm[rows] = np.max(np.abs(F), axis=1) if rows.size else 0.0
+        residual_norm[rows] = row_max(np.abs(F)) if rows.size else 0.0
         conv = rows[self.is_conv[rows]]
         if conv.size:
             rn = residual_norm[conv]
@@ -176,7 +177,7 @@ class Newton:
             zc = z[conv]
             lo_c, hi_c, r_c = _rows(lower, conv), _rows(upper, conv), _rows(rng, conv)
             excess = np.maximum((zc - hi_c) / r_c, (lo_c - zc) / r_c)
-            inside = np.all(excess < 0, axis=1)
+            inside = row_all(excess < 0)
             self.status[conv[ok & inside]] = ATTAINABLE
             sat = ok & ~inside
             if np.any(sat):

@@ -25,6 +25,8 @@ import math
 
 import numpy as np
 
+from .rowops import row_max, rows_finite
+
 MAX_EXTRAPOLATION = 2.0  # a seed is extrapolated at most this many times the last step's change
 ORDER = 2  # the predictor's polynomial degree (the sections it goes through: ORDER + 1)
 # a higher order's term smaller than this (of a range) is the solutions' noise: ten times a drag
@@ -105,16 +107,16 @@ def predicted_seeds(grid, warm) -> np.ndarray | None:
     nodes = ([v for v, _ in slope["history"]] + [p_last])[-(ORDER + 1):]
     values = ([z for _, z in slope["history"]] + [warm.seeds])[-(ORDER + 1):]
     out = warm.seeds.copy()
-    ok = np.all(np.isfinite(warm.seeds), axis=1)
+    ok = rows_finite(warm.seeds)
     for order in range(1, len(nodes)):  # linear, then each higher order where its term shows
         first = len(nodes) - 1 - order
         if _repeats(nodes[first:], slope["step"]):
             break  # the drag came back to a value it had: no polynomial through both, keep the lower order
-        ok = ok & np.all(np.isfinite(values[first]), axis=1)
+        ok = ok & rows_finite(values[first])
         w = _lagrange(nodes[first:], p_new)
         z = sum(wj * v[ok] for wj, v in zip(w, values[first:]))
         if order > 1:  # a higher order's term below CURVATURE of a range is the solutions' noise
-            shows = np.max(np.abs(z - out[ok]) / grid.range, axis=1) > CURVATURE
+            shows = row_max(np.abs(z - out[ok]) / grid.range) > CURVATURE
             ok[ok], z = shows, z[shows]
         out[ok] = z
     return out

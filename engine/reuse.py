@@ -29,6 +29,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from .rowops import rows_finite
+
 CONTRACTION = 0.3  # a kept inverse whose step is above this fraction of the previous is renewed
 BROYDEN = True  # Broyden's update of the kept inverses after each kept step
 REJECTIONS = 2  # a point whose kept steps were not taken this many times goes on with plain Newton
@@ -58,7 +60,7 @@ def broyden_update(H: np.ndarray, rows: np.ndarray, s: np.ndarray, dF: np.ndarra
     Hy = np.einsum("eij,ej->ei", H[rows], dF)
     sH = np.einsum("ei,eij->ej", s, H[rows])
     den = np.einsum("ei,ei->e", s, Hy)
-    u = np.flatnonzero(np.isfinite(den) & (den != 0.0) & np.all(np.isfinite(sH), axis=1))
+    u = np.flatnonzero(np.isfinite(den) & (den != 0.0) & rows_finite(sH))
     if u.size:
         H[rows[u]] += np.einsum("ei,ej->eij", (s[u] - Hy[u]) / den[u, None], sH[u])
 
@@ -76,7 +78,7 @@ class Jacobians:
         self.H = np.full((N, k, k), np.nan) if given is None else np.array(given, dtype=float)
         if self.H.shape != (N, k, k):
             raise ValueError(f"inverse Jacobians of shape {self.H.shape}, expected {(N, k, k)}")
-        self.fresh = ~np.all(np.isfinite(self.H), axis=(1, 2))  # takes a fresh Jacobian at its next step
+        self.fresh = ~rows_finite(self.H.reshape(N, -1))  # takes a fresh Jacobian at its next step
         self.last = np.full(N, np.inf)  # size of the point's previous step (relative to the ranges)
         self.back = np.full((N, k), np.nan)  # where the point's previous step started, if it was a kept one
         self.rejected = np.zeros(N, dtype=np.int8)  # kept steps not taken; at REJECTIONS: plain Newton

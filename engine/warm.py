@@ -44,6 +44,7 @@ import numpy as np
 from . import front
 from .predictor import predicted_seeds, seed_slope
 from .errors import SpecError
+from .rowops import rows_finite
 from .status import Status
 
 ATTAINABLE = Status.ATTAINABLE
@@ -83,7 +84,7 @@ def warm_seeds(grid, warm) -> tuple[np.ndarray, np.ndarray, np.ndarray | None]:
     ``seed_slope``, ``predicted_seeds``), else (a section read from a file) its attainable points."""
     P = grid.P
     if warm.seeds is not None and warm.seeds.shape == (P, grid.k):
-        idx = np.flatnonzero(np.all(np.isfinite(warm.seeds), axis=1))
+        idx = np.flatnonzero(rows_finite(warm.seeds))
         jac = warm.jacobian_inverses
         jac = jac[idx] if jac is not None and jac.shape == (P, grid.k, grid.k) else None
         z = predicted_seeds(grid, warm)
@@ -91,7 +92,7 @@ def warm_seeds(grid, warm) -> tuple[np.ndarray, np.ndarray, np.ndarray | None]:
     x = np.asarray(warm.data["x"], dtype=float).reshape(P, -1)
     u = np.asarray(warm.data["u"], dtype=float).reshape(P, -1)
     z = np.concatenate([x, u], axis=1)
-    ok = (np.asarray(warm.data["status"]).reshape(P) == ATTAINABLE) & np.all(np.isfinite(z), axis=1)
+    ok = (np.asarray(warm.data["status"]).reshape(P) == ATTAINABLE) & rows_finite(z)
     idx = np.flatnonzero(ok)
     return idx, z[idx], None
 
