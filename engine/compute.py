@@ -37,7 +37,7 @@ from .constraints import validate_names
 from .equations import SYSTEMS, UNITS
 from .errors import SpecError
 from .jsbsim.config import NAMES as CONFIG_NAMES
-from .flood import Cancelled, Progress, State, coarse_points, fill, fields, flood  # noqa: F401 (Cancelled: public here)
+from .flood import Background, Cancelled, Overlap, Progress, State, coarse_points, fill, fields, flood  # noqa: F401 (Cancelled: public here)
 from .section import Axis, Section
 from .stability import classify
 from .status import ATTAINABLE
@@ -265,12 +265,15 @@ class Grid:
         self.upper = np.max([p.upper for p in self.problems], axis=0)
         self.range = self.problems[0].range
         self.warm = warm
+        self.overlap = None  # background solves (flood.Overlap), once started
 
     def solve(self, idx: np.ndarray, z0: np.ndarray | None, options: TrimOptions, jacobian_inverse=None):
         """Trim grid points idx from seeds z0 (or default guesses), stepping with the inverse
         Jacobians ``jacobian_inverse`` while they contract (``engine/reuse.py``); returns a dict of arrays."""
         if self.warm and np.unique(self.group[idx]).size > 1:
             return solve_over(self, idx, z0, options, jacobian_inverse)
+        if self.overlap is not None and jacobian_inverse is None:
+            return self.overlap.solve(idx, z0, options)  # with the background solves (flood.Overlap)
         out = None
         for g in np.unique(self.group[idx]):
             sel = np.flatnonzero(self.group[idx] == g)
@@ -284,6 +287,16 @@ class Grid:
             for k, v in fields(b).items():
                 out[k][sel] = v
         return out
+
+    def background(self, idx: np.ndarray, options: TrimOptions):
+        """Start solving points idx from default guesses in the background of the grid's next solves
+        (``flood.Overlap``: a warm grid of one flight condition; else solved at once); the handle's
+        ``finish()`` gives ``solve``'s dict."""
+        if self.warm and len(self.problems) == 1 and idx.size:
+            self.overlap = self.overlap or Overlap(self)
+            return self.overlap.start(idx, options)
+        r = self.solve(idx, None, options)
+        return Background(lambda: r)
 
     def default_guess(self, idx):
         z = np.empty((idx.size, self.k))

@@ -212,6 +212,51 @@ def solve_together(grid, jobs) -> list[dict]:
     return out
 
 
+class Overlap:
+    """Solves of a warm grid (``Grid(..., warm=True)``) of one flight condition from default guesses
+    that run in the background of its other solves (``Grid.background``: a live exact step's coarse
+    multi-start, then its default guesses, while its flood runs): each foreground solve
+    (``Grid.solve`` without kept inverses) and the background ones advance together, one model call
+    a round (``engine/lockstep.py``), so the background's long runs (points that never converge take
+    all of their 80 or 30 iterations) share the flood's model calls instead of taking their own after
+    it.  Every solve's result is the one it gets alone: its rows are evaluated and stepped as alone,
+    with the inverse Jacobians kept as a warm grid's solves keep them."""
+
+    def __init__(self, grid):
+        self.grid, self.problem, self.lockstep = grid, grid.problems[0], Lockstep()
+
+    def _add(self, idx, z0, options) -> tuple:
+        from .reuse import Jacobians
+
+        y = self.grid.y[idx]
+        z = self.problem.default_guess(y) if z0 is None else np.array(z0, dtype=float)
+        jac = Jacobians(idx.size, self.grid.k, None, record=True)
+        return self.lockstep.add(self.problem, y, z, options, lambda rows, r: None, jac=jac), z, jac
+
+    def start(self, idx, options) -> "Background":
+        """A background solve of the points idx from default guesses."""
+        job = self._add(idx, None, options)
+        return Background(lambda: self._finish(job))
+
+    def _finish(self, job) -> dict:
+        """The result of a solve (``Grid.solve``'s dict), advancing all until it is complete."""
+        it, z, jac = job
+        while not it.finished:
+            self.lockstep.round()
+        return {"z": z, **it.result(), "jacobian_inverse": jac.H}
+
+    def solve(self, idx, z0, options) -> dict:
+        """A foreground solve: ``Grid.solve(idx, z0, options)``, the background advancing with it."""
+        return self._finish(self._add(idx, z0, options))
+
+
+class Background:
+    """A solve started by ``Grid.background``: ``finish()`` gives its result (``Grid.solve``'s dict)."""
+
+    def __init__(self, finish):
+        self.finish = finish
+
+
 def coarse_local(points, shape, axes_sel):
     """Positions within ``points`` of a coarse sub-grid (points is one full section/slice)."""
     coarse = set(coarse_points(shape).tolist())

@@ -25,12 +25,16 @@ class Lockstep:
     def __bool__(self) -> bool:
         return bool(self.running)
 
-    def add(self, problem, y: np.ndarray, z: np.ndarray, options, done) -> None:
+    def add(self, problem, y: np.ndarray, z: np.ndarray, options, done, jac=None) -> Newton:
         """Start solving rows y (N, m) from z (N, k) (updated in place); ``done(rows, result)`` gets
-        ``newton``'s dict of the points rows (positions in y) as soon as their results are final."""
+        ``newton``'s dict of the points rows (positions in y) as soon as their results are final.
+        ``jac``: the solve's ``reuse.Jacobians`` (recording ones keep the inverses; none kept given:
+        each step takes a fresh Jacobian).  Returns the solve's ``Newton``."""
         if problem.points is not None:
             raise ValueError("a lockstep solve needs a problem of one flight condition")
-        self.running.append((problem, Newton(problem, y, z, options), options.fd_step, done))
+        it = Newton(problem, y, z, options, jac)
+        self.running.append((problem, it, options.fd_step, done))
+        return it
 
     def round(self) -> None:
         """One model call per problem: an iteration of every iterating solve, and the final

@@ -146,13 +146,18 @@ def warm_fill(grid, st, warm, options, progress, alternates: list, flood, multis
         flood(grid, st, np.setdiff1d(points, skipped), options, progress, 0, None, once=True)
         _keep_reasons(grid, st, warm, points[~st.attempted])
         return 0, front.record(grid, st, warm.front_tries, skipped)
-    flood(grid, st, points, options, progress, 0, None)
     # the coarse multi-start of a cold compute: islands, and the branch continuation would take;
-    # each phase starts with a progress call, where a cancel (a newer live target) stops it
+    # each phase starts with a progress call, where a cancel (a newer live target) stops it.  It and
+    # the default guesses of the points the flood leaves (a superset of those the multi-start's own
+    # flood leaves) run in the background of the flood (Grid.background: the same results)
     sub = multistart_points
+    started = grid.background(sub, options.for_multistart()) if sub.size else None
+    flood(grid, st, points, options, progress, 0, None)
+    rest0 = points[~st.attempted]
+    guesses = grid.background(rest0, options) if rest0.size else None
     progress(int(np.sum(st.converged)), "multi-start")
     if sub.size:
-        r = grid.solve(sub, None, options.for_multistart())
+        r = started.finish()
     else:
         r = {"converged": np.zeros(0, bool), "status": np.zeros(0, np.int8), "z": np.zeros((0, grid.k))}
     newly = r["converged"] & ~st.converged[sub]
@@ -162,7 +167,8 @@ def warm_fill(grid, st, warm, options, progress, alternates: list, flood, multis
     rest = points[~st.attempted]
     progress(int(np.sum(st.converged)), "default guesses")
     if rest.size:
-        r2 = grid.solve(rest, None, options)
+        r2 = guesses.finish()
+        r2 = {k: v[np.searchsorted(rest0, rest)] for k, v in r2.items()}
         st.store(rest, r2)
         if np.any(r2["converged"]):
             flood(grid, st, points, options, progress, 0, None)
