@@ -16,7 +16,9 @@ layer's nodes ``/aeset/L<k>/...``, draws at ``MOTION_PIXELS`` of the pixel ratio
 ``MOTION_PIXELS_STACK``) and a stack's translucent surfaces in one pass; in any other frame it
 leaves every node as the server set it, so the frame at rest is the full scene, drawn exactly
 as without the images (during a live drag, at half the pixel ratio until shortly after its exact
-step: ``canvas.LIVE_JS``).  A moving frame asks for one more frame ``MOTION_HOLD_MS`` later, which
+step, ``canvas.LIVE_JS``, and scaled up to the canvas without filtering, CSS ``image-rendering:
+pixelated``: the software display compositor spent 11-15 ms a frame scaling it smoothly, 6-7
+pixelated, in a scratch trace of 12 frames each way, three rounds, load 3).  A moving frame asks for one more frame ``MOTION_HOLD_MS`` later, which
 is the rest frame once the camera has stopped.  The frame, ticks, labels, curves, surfaces, pick ring and line stay as they are.
 
 The script also fixes the canvas's pixel ratio at the device's (viser's dev setting
@@ -103,6 +105,10 @@ MOTION_JS = """(function motion(n) {
     const live = window.__aesetLive, drag = !!(live && live.enabled && (live.dragging || live.settling));  // a live drag's frames (app/canvas.py)
     const ratio = shown.size ? rest() * (shown.size > 1 ? SHARE_STACK : SHARE) : drag ? rest() * SHARE : rest();
     if (renderer.getPixelRatio() !== ratio) renderer.setPixelRatio(ratio);
+    // a live drag's half-ratio frames are scaled up to the canvas's CSS size by the display
+    // compositor without filtering: in software compositing that costs it about half as much
+    const px = drag && !shown.size ? "pixelated" : "", cs = renderer.domElement.style;
+    if (cs.imageRendering !== px) cs.imageRendering = px;
     if (!shown.size) return;
     for (const name in m.nodeRefFromName) {
       const k = REST.exec(name), obj = m.nodeRefFromName[name];

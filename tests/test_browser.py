@@ -949,7 +949,7 @@ def test_alternates_are_marked_in_the_scene_and_listed_at_a_click(tab, two_branc
 # holds it, with its pixels per CSS pixel
 LIVE_STATE = """() => { const st = window.__aesetLive, c = window.__viserMutable.canvas;
     return {dragging: st.dragging, applied: st.applied, shown: st.shown, unshown: st.unshown, retries: st.retries,
-            ratio: c.width / c.clientWidth, url: c.toDataURL("image/png")}; }"""
+            ratio: c.width / c.clientWidth, scaling: getComputedStyle(c).imageRendering, url: c.toDataURL("image/png")}; }"""
 
 
 # from now on, each frame of the scene: its pixel ratio, the live script's state and how many
@@ -971,7 +971,8 @@ FRAMES_JS = """() => { const m = window.__viserMutable, st = window.__aesetLive;
 def test_a_live_drag_step_is_drawn_in_one_frame_at_half_the_pixels_and_its_end_in_full(tab):
     """Issue 18.3 (app/canvas.py LIVE_JS).  A drag step's scene messages are applied at once and
     the next frame shows them (no frame of the old markers): its markers in their new classes'
-    legend colours at their places, drawn at half the pixel ratio; the exact step that ends the
+    legend colours at their places, drawn at half the pixel ratio (scaled up to the canvas without
+    filtering); the exact step that ends the
     drag is first shown the same way, at the drag's ratio (no resize of the drawing buffer), its
     markers in their classes' colours, and then at the full ratio."""
     from aeset.app import scene
@@ -1005,6 +1006,7 @@ def test_a_live_drag_step_is_drawn_in_one_frame_at_half_the_pixels_and_its_end_i
     wait_until(lambda: tab.page.evaluate(LIVE_STATE)["shown"] > before["shown"], 30, "the step's frame")
     got = tab.page.evaluate(LIVE_STATE)
     assert got["ratio"] == pytest.approx(MOTION_PIXELS)
+    assert got["scaling"] == "pixelated", got["scaling"]  # scaled up to the canvas without filtering
     # the batch applied at once and a frame after it showed it (its markers' vertex data, not the old)
     assert got["dragging"] and got["shown"] == before["shown"] + got["applied"] - before["applied"], got | {"url": ""}
     assert got["unshown"] == before["unshown"], got | {"url": ""}
@@ -1032,5 +1034,6 @@ def test_a_live_drag_step_is_drawn_in_one_frame_at_half_the_pixels_and_its_end_i
     full = [i for i, f in enumerate(frames) if f["ratio"] == pytest.approx(1.0)]
     assert full and min(full) > first and not frames[min(full)]["settling"]
     got = tab.page.evaluate(LIVE_STATE)
+    assert got["scaling"] == "auto", got["scaling"]
     err = class_colour_errors(tab, s.section, lay, got["url"], got["ratio"])
     assert err and max(err.values()) <= 25, err
