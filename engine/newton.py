@@ -21,6 +21,7 @@ from .status import ATTAINABLE, CONTROL_SATURATED, NOT_CONVERGED, SINGULAR_JACOB
 # 1e-8 of their steps; a converging point's iterates never come back closer than its steps)
 CYCLE_PERIODS = (2, 3, 4)
 CYCLE_RATIO = 1e-6
+CYCLE_FROM = 4  # fresh steps in a row before a point is watched (its period's iterates must be fresh ones)
 
 
 def newton(problem, y: np.ndarray, z: np.ndarray, options, jac=None) -> dict:
@@ -61,9 +62,10 @@ class Newton:
         self.active = np.arange(N)
         self.before = np.full((N, k), np.nan)  # each point's iterate two steps back (the cycle check)
         self.before3 = np.full((N, k), np.nan)  # and three steps back
-        self.trail = np.full((2 * max(CYCLE_PERIODS, default=1), N, k), np.nan)  # the last iterates (a ring)
+        self.trail = np.full((max(CYCLE_PERIODS, default=1) + 1, N, k), np.nan)  # the last iterates (a ring)
         self.trail[0] = z
         self.run = np.zeros(N, dtype=np.int16)  # fresh steps in a row that led to the current iterate
+        self.hits = np.zeros((N, len(CYCLE_PERIODS)), dtype=np.int8)  # steps in a row that repeated a period
         self.last = np.full((N, k), np.nan)
         self.left = []   # points stopped since the last ``due()``
         self.is_conv = np.zeros(N, dtype=bool)
@@ -127,28 +129,31 @@ class Newton:
         self.count += 1
 
     def _repeats(self, active, za, fresh, r) -> np.ndarray:
-        """The points (of ``active``, at their new iterates za) whose last ``2 p`` iterates, all
-        from fresh steps, are a cycle of period p in ``CYCLE_PERIODS`` traversed twice: each of the
-        last p iterates within ``CYCLE_RATIO`` of the cycle's shortest step of the one p steps before.
+        """The points (of ``active``, at their new iterates za) that went round a cycle of period p
+        in ``CYCLE_PERIODS`` twice by fresh steps: each of their last p iterates came within
+        ``CYCLE_RATIO`` of its step of the one p steps before it (counted step by step in ``hits``,
+        from a point's ``CYCLE_FROM``-th fresh step in a row on: most points have converged by then).
         Newton's map is deterministic; a point on such a cycle (steps of a tenth of the ranges that
         repeat to 1e-9, the f16-sl's discontinuous tables: period 2 and 3) would run to the
         iteration limit and end not converged, as it does when stopped here."""
         L = self.trail.shape[0]
         t = self.count + 1  # the index of the new iterates
         self.trail[t % L, active] = za
-        run = self.run[active] = np.where(fresh, self.run[active] + 1, 0)
+        run = np.where(fresh, self.run[active] + 1, 0)
+        self.run[active] = run
         out = np.zeros(active.size, dtype=bool)
-        # only points that took L - 1 fresh steps in a row (most have converged by then): all periods
-        cand = np.flatnonzero(run >= L - 1) if CYCLE_PERIODS else active[:0]
-        if cand.size == 0:
+        cand = np.flatnonzero(run >= CYCLE_FROM)
+        self.hits[active[run < CYCLE_FROM]] = 0
+        if cand.size == 0 or not CYCLE_PERIODS:
             return out
         pts, rc = active[cand], r if np.ndim(r) == 1 else r[cand]
-        it = self.trail[((t - np.arange(L)) % L)[:, None], pts[None, :]]  # z_t, z_t-1, ..., z_t-L+1
-        dist = lambda a, b: np.max(np.abs(it[a] - it[b]) / rc, axis=-1)  # noqa: E731
-        steps = dist(slice(0, L - 1), slice(1, L))  # (L - 1, C): each step's size
-        for p in CYCLE_PERIODS:
-            back = np.max(dist(slice(0, p), slice(p, 2 * p)), axis=0)
-            out[cand] |= back <= CYCLE_RATIO * np.min(steps[:p], axis=0)
+        back = self.trail[((t - np.arange(1, L)) % L)[:, None], pts[None, :]]  # z_t-1, ..., z_t-L+1
+        d = np.max(np.abs(za[cand][None] - back) / rc, axis=-1)  # (L - 1, C): |z_t - z_t-j|, j = 1, 2, ...
+        hits = self.hits[pts]
+        for i, p in enumerate(CYCLE_PERIODS):
+            hits[:, i] = np.where(d[p - 1] <= CYCLE_RATIO * d[0], hits[:, i] + 1, 0)
+            out[cand] |= hits[:, i] >= p
+        self.hits[pts] = hits
         return out
 
     def due(self) -> np.ndarray:
