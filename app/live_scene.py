@@ -3,10 +3,15 @@
 The grid does not move during a drag, only the class of each grid point does.  Each class's
 marker handle is kept and given the markers of its class now (a merged mesh: its vertices and
 faces; an instanced mesh: its instances); a class that appears gets a handle, one that is gone
-loses its handle.  The dots (unattainable, alternates, limit boundary) are a few small clouds,
+loses its handle.  A drag step's merged meshes take their glyphs' coarse meshes (``style.DETAILS``:
+a disc a hexagon, a ring a hexagonal ring, the others as they are), the exact step at the end
+the layout's own: in software WebGL a frame costs about its triangles, and a 40 x 40 section's
+stable class is its largest (10 triangles a disc, 4 a hexagon).  The dots (unattainable, alternates, limit boundary) are a few small clouds,
 made again.  No viser import: the handles are the view's.
 """
 from __future__ import annotations
+
+from dataclasses import replace
 
 import numpy as np
 
@@ -88,7 +93,9 @@ def refill_layer(view, d: dict, section, k: int) -> None:
     lay = view.layout
     r = lay.marker_radius
     old = {h.name: h for h in d["classes"]}
-    known = d.setdefault("positions", {})  # class handle name -> the positions it holds (after a step)
+    # class handle name -> the positions and glyph detail it holds (after a step)
+    known = d.setdefault("positions", {})
+    low = view.dragging and view.marker_mode == "merged"  # a drag step: merged meshes at the coarse detail
     kept = []
     for m in scene.class_markers(section, lay, k):
         name = f"/aeset/L{k}/{m.key}"
@@ -96,9 +103,12 @@ def refill_layer(view, d: dict, section, k: int) -> None:
         if h is None:
             kept.append(view._markers(name, m, r))
         else:
-            refill(h, m, r, known.get(name))
+            if low and not hasattr(h, "point_shape"):
+                m = replace(m, detail="coarse")
+            held = known.get(name)
+            refill(h, m, r, held[0] if held is not None and held[1] == m.detail else None)
             kept.append(h)
-        known[name] = m.positions
+        known[name] = (m.positions, m.detail)
     for h in old.values():  # a class no point has any more
         h.remove()
         known.pop(h.name, None)

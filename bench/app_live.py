@@ -15,7 +15,9 @@ It prints, per drag and over all: updates per second during the drag (live frame
 mouse down and up per second), the latency from the slider event that set a value to the
 frame showing its section (median, p90), release (mouse up) -> the frame of the exact
 section at the final value, -> the first frame at the full pixel ratio after it (sharp), ->
-the frame with its boundary curves; the server's errors (none expected); the gaps between the
+the frame with its boundary curves, and the page's part of release -> final (that less the
+server's time from the page's release message to the exact section handed to the scene, the
+wire's share included); the server's errors (none expected); the gaps between the
 slider messages as the server got them (a loaded browser sends them less often than viser's
 50 ms throttle allows); the time and the load average at the start and the end.  A median
 over the drags leaves out those without the frame (a drag whose exact section never came) and
@@ -176,8 +178,11 @@ def main(argv=None) -> int:
             print("no slider values recorded:", {k: len(v) for k, v in rec.items()}, "server steps", s.live_worker.steps,
                   "x_cg", s.live_values.get(args.slider), file=sys.stderr)
         rows = analyse(rec, clicks_before)
-        for r, (w, p) in zip(rows, group_of):
+        server_release = release_to_ready(path)  # one release a drag, in turn (else not matched)
+        for d, (r, (w, p)) in enumerate(zip(rows, group_of)):
             r["way"], r["pace"] = w, p
+            srv_ms = server_release[d] if len(server_release) == len(rows) else float("nan")
+            r["page_release_ms"] = r["release_to_final_ms"] - srv_ms  # the page's and the wire's part
         pace_all = page_time(rec, clicks_before, [t for ts in took for t in ts])
         pace_of = {g: page_time(rec, clicks_before, [t for ts, x in zip(took, group_of) if x == g for t in ts],
                                 {d for d, x in enumerate(group_of) if x == g}) for g in groups}
@@ -210,19 +215,22 @@ def main(argv=None) -> int:
         by[g] = {"updates_per_s": n_up / span, "values_per_s": sum(r["values"] for r in rs) / span,
                  "release_to_final_ms": median_of([r["release_to_final_ms"] for r in rs])[0],
                  "release_to_sharp_ms": median_of([r["release_to_sharp_ms"] for r in rs])[0],
+                 "page_release_ms": median_of([r["page_release_ms"] for r in rs])[0],
                  "renders_per_update": sum(r["renders"] for r in rs) / max(n_up, 1),
                  "move_gap_ms": pace_of[g]["move_gap_ms_median"], "move_call_ms": pace_of[g]["move_call_ms_median"],
                  "drags": len(rs)}
         b = by[g]
         print(f"way {g[0]}, pace {g[1]}: {b['drags']} drags, updates/s {b['updates_per_s']:.2f} of {b['values_per_s']:.1f} values/s, release -> final median "
-              f"{b['release_to_final_ms']:.0f} ms, -> sharp {b['release_to_sharp_ms']:.0f} ms, "
+              f"{b['release_to_final_ms']:.0f} ms (the page's part {b['page_release_ms']:.0f}), -> sharp "
+              f"{b['release_to_sharp_ms']:.0f} ms, "
               f"{b['renders_per_update']:.2f} renders per live update, mouse moves {b['move_gap_ms']:.0f} ms apart, "
               f"each returned after {b['move_call_ms']:.0f} ms")
     for p, base in ((p, base) for p in paces for base in ("prev", "last")):
         if (base, p) in by and ("now", p) in by:
             a, b = by[(base, p)], by[("now", p)]
             print(f"pace {p}, now vs {base}: updates/s x {b['updates_per_s'] / a['updates_per_s']:.2f}, release -> final / "
-                  f"{a['release_to_final_ms'] / b['release_to_final_ms']:.2f}, renders per update / "
+                  f"{a['release_to_final_ms'] / b['release_to_final_ms']:.2f} (the page's part / "
+                  f"{a['page_release_ms'] / b['page_release_ms']:.2f}), renders per update / "
                   f"{a['renders_per_update'] / max(b['renders_per_update'], 1e-9):.2f}")
     for k, xs in step_ms.items():
         if xs:
@@ -230,7 +238,6 @@ def main(argv=None) -> int:
                   f"CPU ms median {statistics.median(x[1] for x in xs):.0f}" if k != "draw" else
                   f"server drawing a step (chain, scene, panel): {len(xs)}, wall ms median "
                   f"{statistics.median(x[0] for x in xs):.0f}, CPU ms median {statistics.median(x[1] for x in xs):.0f}")
-    server_release = release_to_ready(path)
     srv = median_of(server_release)
     print(f"server: {len(path['release'])} releases from the page, release -> exact section handed to the scene "
           f"median {srv[0]:.0f} ms ({srv[2]} without), each {[round(x) if x == x else None for x in server_release]}")

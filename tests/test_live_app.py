@@ -391,6 +391,38 @@ def test_a_step_that_changes_no_class_sends_no_marker_geometry(served):
     client.wait_for(lambda m: m["type"] == "SceneNodeUpdateMessage" and "vertices" in m["updates"], 30, since=n)
 
 
+def test_a_drag_step_draws_the_merged_meshes_coarse_and_the_exact_step_fine(served):
+    """A drag step's merged class meshes take their glyphs' coarse meshes (style.DETAILS: fewer
+    triangles a frame); the exact step at the end gives them the layout's own detail again, with
+    the vertices View draws a section with (live_scene.merged_geometry)."""
+    from aeset.app import scene
+    from aeset.app.live_scene import merged_geometry
+    from aeset.app.style import marker_mesh
+
+    ex, client, s = served
+    s.show_spec(DEFAULT_SPEC)
+    assert s.wait(120)
+    s.live_wait(30)
+    with s.lock:
+        lay = s.view.layout
+        assert lay.detail == "fine" and s.view.marker_mode == "merged"
+        sets = {f"/aeset/L0/{m.key}": m for m in scene.class_markers(s.section, lay, 0)}
+        tris = {n: {d: len(marker_mesh(m.glyph, d)[1]) for d in ("fine", "coarse")} for n, m in sets.items()}
+        assert any(t["coarse"] < t["fine"] for t in tris.values())  # a class whose glyph has a coarser mesh
+        assert s.view.update_markers(s.section, None)  # a drag step
+        handles = {h.name: h for h in s.view.layers[0]["classes"]}
+        assert set(handles) == set(sets)
+        for n, m in sets.items():
+            assert len(handles[n].faces) == len(m.positions) * tris[n]["coarse"], n
+        assert s.view.update_markers(s.section, "exact")  # the drag's end
+        for n, m in sets.items():
+            h = handles[n]
+            assert len(h.faces) == len(m.positions) * tris[n]["fine"], n
+            v, f = merged_geometry(m, lay.marker_radius)
+            np.testing.assert_allclose(h.vertices, v, atol=1e-6)
+            np.testing.assert_array_equal(h.faces, f)
+
+
 def test_a_new_selection_drops_a_drag_that_was_still_computing(served):
     ex, client, s = served
     s.show_spec(DEFAULT_SPEC)
