@@ -146,7 +146,7 @@ def point_html(section: Section, index: tuple[int, ...]) -> str:
         rows += "".join(_fmt_row(n, v, section.unit_of(n)) for n, v in zip(section.controls, section["u"][idx]))
         parts.append(f"<table class='ae'><tr><th>trim</th><th>value</th><th></th></tr>{rows}</table>")
         mrows = ""
-        for m in mode_table(section["eigenvalues"][idx]):
+        for m in mode_table(section.eigenvalues_at(idx)):
             lam = m["eigenvalue"]
             txt = f"{lam.real:.4g}" + (f" &plusmn; {abs(lam.imag):.4g}j" if m["kind"] == "oscillatory" else "")
             style = " style='color:#d62728'" if m["unstable"] else ""

@@ -155,7 +155,7 @@ class LiveSteps:
         if attainable:
             if getattr(self, "_spectrum_base", None) is None:
                 self._spectrum_base = live_figures.spectrum_base()
-            live_figures.show_spectrum(p.h_spectrum, self._spectrum_base, sec["eigenvalues"][idx],
+            live_figures.show_spectrum(p.h_spectrum, self._spectrum_base, sec.eigenvalues_at(idx),
                                        "Eigenvalues at the point", self.chain.identity("point").label())
         p.h_spectrum.visible = attainable
         later = "being computed" if final else "when you let go"

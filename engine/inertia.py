@@ -36,6 +36,10 @@ from .stability import SADDLE, STABLE, UNSTABLE_TOL, classify
 
 _EPS = np.finfo(float).eps
 BACKWARD = 1e3  # rho = BACKWARD n eps ||A||_F: a generous multiple of dgeev's backward error
+# larger state matrices (the full system's 8 x 8) go to eigvals directly: their entries span many
+# orders of magnitude (V in m/s beside angles), the norm-wise bound then decided none of two full
+# drag steps' points (a review's measurement), and the certificate's cost would come on top
+CERTIFIED_MAX_N = 6
 
 
 def _gamma(m: int) -> float:
@@ -127,11 +131,16 @@ def unstable_count(A: np.ndarray) -> np.ndarray:
     diag = np.arange(n)
     B[:, diag, diag] -= UNSTABLE_TOL
     c, err, s = characteristic(B)
+    # dgeev's backward error is relative to ||A|| (of its balanced copy, whose Frobenius norm is at
+    # most ||A||_F), not to ||A - tol I||: S bounds both norms in either coordinates, so a matrix
+    # near tol I (||B|| far below ||A||) is widened enough to come out undecided
+    a = np.sqrt(np.einsum("eij,eij->e", A, A)) * (1.0 + (n * n + 2) * _EPS)
+    S = np.maximum(s, a) + (1.0 + np.sqrt(n)) * abs(UNSTABLE_TOL)
     with np.errstate(all="ignore"):
-        rho = (BACKWARD * n + 2.0) * _EPS * s   # dgeev's backward error, and the shift's rounding
-        x = np.where(s > 0, rho / s, 0.0)
-        for k in range(1, n + 1):   # binom(n, k) ((s + rho)^k - s^k), without the cancellation
-            err[:, k] += 1.01 * comb(n, k) * s ** k * np.expm1(k * np.log1p(x))
+        rho = (BACKWARD * n + 2.0) * _EPS * S   # dgeev's backward error, and the shift's rounding
+        x = rho / S
+        for k in range(1, n + 1):   # binom(n, k) ((S + rho)^k - S^k), without the cancellation
+            err[:, k] += 1.01 * comb(n, k) * S ** k * np.expm1(k * np.log1p(x))
     return routh_count(c, err)
 
 
@@ -139,6 +148,9 @@ def classes(A: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Stability class codes (E,) of state matrices (E, n, n), equal to ``classify(eigvals(A))``;
     the eigenvalues (E, n) where they were computed (U >= 2 or undecided), NaN elsewhere; and the
     mask of those computed."""
+    if A.shape[-1] > CERTIFIED_MAX_N:   # the full system: eigvals for all (see CERTIFIED_MAX_N)
+        w = np.linalg.eigvals(A)
+        return classify(w).astype(np.int8), w, np.ones(A.shape[0], dtype=bool)
     U = unstable_count(A)
     out = np.where(U == 0, STABLE, SADDLE).astype(np.int8)
     need = ~((U == 0) | (U == 1))
@@ -149,4 +161,4 @@ def classes(A: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     return out, w, need
 
 
-__all__ = ["BACKWARD", "characteristic", "classes", "routh_count", "unstable_count"]
+__all__ = ["BACKWARD", "CERTIFIED_MAX_N", "characteristic", "classes", "routh_count", "unstable_count"]

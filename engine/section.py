@@ -92,16 +92,27 @@ class Section:
             self.complete_eigenvalues()
         return self.data[name]
 
-    def complete_eigenvalues(self) -> None:
+    def complete_eigenvalues(self, index: tuple[int, ...] | None = None) -> None:
         """A live drag step's section (``attrs["point_analysis"]`` 0) holds the eigenvalues only of the
         points whose class needed them (``engine/inertia.py``); the others, eig of the stored A, are
-        computed here when they are first read, and before the section is written."""
+        computed here when they are first read (all of them, or only the point ``index``: a clicked
+        point during a drag), and before the section is written."""
         if self.attrs.get("point_analysis", 1) or "eigenvalues" not in self.data or "A" not in self.data:
             return
         ev, A = self.data["eigenvalues"], self.data["A"]
+        if index is not None:
+            idx = tuple(int(i) for i in index)
+            if bool(self.attainable[idx]) and np.any(np.isnan(ev[idx])) and np.all(np.isfinite(A[idx])):
+                ev[idx] = np.linalg.eigvals(A[idx])
+            return
         missing = self.attainable & np.any(np.isnan(ev), axis=-1) & np.all(np.isfinite(A), axis=(-2, -1))
         if np.any(missing):
             ev[missing] = np.linalg.eigvals(A[missing])
+
+    def eigenvalues_at(self, index: tuple[int, ...]) -> np.ndarray:
+        """The eigenvalues at one grid point (computed there alone if a drag step skipped them)."""
+        self.complete_eigenvalues(index)
+        return self.data["eigenvalues"][tuple(int(i) for i in index)]
 
     @property
     def attainable(self) -> np.ndarray:
@@ -147,7 +158,7 @@ class Section:
     def point(self, index: tuple[int, ...]) -> dict:
         """Everything stored at one grid point, with the axis coordinates."""
         out = {a.name: float(a.values[i]) for a, i in zip(self.axes, index)}
-        self.complete_eigenvalues()
+        self.complete_eigenvalues(index)
         for k in VARIABLES:
             out[k] = self.data[k][tuple(index)]
         return out

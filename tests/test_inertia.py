@@ -94,8 +94,13 @@ def drag():
     return steps
 
 
+def _copy(sec):
+    """The section with its own arrays: reading a drag step's eigenvalues fills them in."""
+    return replace(sec, data={k: v.copy() for k, v in sec.data.items()})
+
+
 def test_a_drag_steps_classes_are_those_of_its_eigenvalues(drag):
-    for sec in drag:
+    for sec in map(_copy, drag):
         att = sec.attainable
         skipped = att & np.any(np.isnan(sec.data["eigenvalues"]), axis=-1)
         assert skipped.sum() >= 0.5 * att.sum()   # most points got their class without eigvals
@@ -105,3 +110,45 @@ def test_a_drag_steps_classes_are_those_of_its_eigenvalues(drag):
         ev = sec["eigenvalues"]
         assert not np.any(np.isnan(ev[att]))
         assert check_invariants(sec, residual_tol=2e-6) == []
+
+
+def test_a_matrix_near_the_shifted_zero_is_never_decided_wrong():
+    """A = UNSTABLE_TOL I + B with ||B|| around 1e-15, far below ||A||: dgeev's rounding is relative
+    to ||A||, so the certificate must widen by that (a review found 2,421 of 20,000 such 2 x 2
+    matrices decided wrong when the widening was taken from ||B||)."""
+    rng = np.random.default_rng(0)
+    for n in (2, 3, 5):
+        E, scale = 4000, 1e-15
+        lam = -scale * rng.uniform(0.5, 3, size=(E, n))
+        lam[:, 0] = rng.choice([-1, 1], size=E) * scale * 10.0 ** rng.uniform(-12, -6, size=E)
+        V = rng.normal(size=(E, n, n))
+        A = V @ (lam[:, :, None] * np.linalg.inv(V))
+        A[:, np.arange(n), np.arange(n)] += UNSTABLE_TOL
+        U, w = unstable_count(A), np.linalg.eigvals(A)
+        decided = U >= 0
+        assert np.array_equal(U[decided], _count(w[decided])), n
+        cls, _, _ = classes(A)
+        assert np.array_equal(cls, classify(w)), n
+
+
+def test_full_system_matrices_go_to_eigvals():
+    """8 x 8 (the full system): every point's eigenvalues computed, the class theirs."""
+    rng = np.random.default_rng(4)
+    A = rng.normal(size=(50, 8, 8)) * np.logspace(-2, 2, 8)[None, :, None]
+    cls, w, need = classes(A)
+    assert need.all() and np.allclose(w, np.linalg.eigvals(A))
+    assert np.array_equal(cls, classify(np.linalg.eigvals(A)))
+
+
+def test_a_clicked_point_of_a_drag_step_gets_its_eigenvalues_alone(drag):
+    """Reading one point's eigenvalues (the clicked point during a drag) computes them there only,
+    equal to eig of the stored A; the other skipped points stay to be computed when read."""
+    sec = _copy(drag[0])
+    att = sec.attainable
+    skipped = att & np.any(np.isnan(sec.data["eigenvalues"]), axis=-1)
+    idx = tuple(int(i) for i in np.argwhere(skipped)[0])
+    ev = sec.eigenvalues_at(idx)
+    assert np.allclose(np.sort_complex(ev), np.sort_complex(np.linalg.eigvals(sec.data["A"][idx])), rtol=0, atol=1e-12)
+    still = att & np.any(np.isnan(sec.data["eigenvalues"]), axis=-1)
+    assert still.sum() == skipped.sum() - 1 and not still[idx]
+    assert np.array_equal(sec.point(idx)["eigenvalues"], ev)
