@@ -168,6 +168,63 @@ LIVE_JS = """(function live(n) {
 })(0);""" % (RENDER_SETTLE_MS, LIVE_TRIES, LIVE_HOLD_MS, LIVE_SHARP_MS)
 
 
+# three.js's BufferGeometry.computeVertexNormals, the same arithmetic in the same order on the
+# typed arrays (no Vector3 reads and writes per vertex): viser runs it on every mesh update, each
+# class mesh of each live step.  Area-weighted normals summed per vertex (indexed) or per face
+# (not), in float32 as three stores them, then normalised as Vector3.normalize does.  Geometry
+# it was not written for (interleaved or normalised attributes, other item sizes) goes to three's.
+NORMALS_JS = """(function normals(n) {
+  const m = window.__viserMutable;
+  let g = null;
+  if (m && m.scene) m.scene.traverse((o) => { if (!g && o.geometry && o.geometry.computeVertexNormals) g = o.geometry; });
+  if (!g) { if (n < 300) setTimeout(() => normals(n + 1), 100); return; }
+  let P = Object.getPrototypeOf(g);
+  while (P && !Object.prototype.hasOwnProperty.call(P, "computeVertexNormals")) P = Object.getPrototypeOf(P);
+  if (!P || P.computeVertexNormals.__aeset) return;
+  const orig = P.computeVertexNormals;
+  const plain = (a) => !!a && !a.isInterleavedBufferAttribute && !a.normalized && a.itemSize === 3 && a.array instanceof Float32Array;
+  const base = (C) => { while (Object.getPrototypeOf(C).prototype && Object.getPrototypeOf(C).prototype.isBufferAttribute) C = Object.getPrototypeOf(C); return C; };
+  const fast = function () {
+    const index = this.index, pos = this.getAttribute("position");
+    if (pos === undefined) return;
+    let nrm = this.getAttribute("normal");
+    const reuse = nrm !== undefined && nrm.count === pos.count;
+    if (!plain(pos) || (reuse && !plain(nrm)) || (index && (index.isInterleavedBufferAttribute || index.itemSize !== 1))) return orig.call(this);
+    if (reuse) nrm.array.fill(0, 0, 3 * nrm.count);
+    else { nrm = new (base(pos.constructor))(new Float32Array(pos.count * 3), 3); this.setAttribute("normal", nrm); }
+    const p = pos.array, q = nrm.array;
+    if (index) {
+      const ix = index.array;
+      for (let d = 0, k = index.count; d < k; d += 3) {
+        const a = 3 * ix[d], b = 3 * ix[d + 1], c = 3 * ix[d + 2];
+        const cx = p[c] - p[b], cy = p[c + 1] - p[b + 1], cz = p[c + 2] - p[b + 2];
+        const ax = p[a] - p[b], ay = p[a + 1] - p[b + 1], az = p[a + 2] - p[b + 2];
+        const x = cy * az - cz * ay, y = cz * ax - cx * az, z = cx * ay - cy * ax;
+        const a0 = q[a] + x, a1 = q[a + 1] + y, a2 = q[a + 2] + z, b0 = q[b] + x, b1 = q[b + 1] + y, b2 = q[b + 2] + z;
+        const c0 = q[c] + x, c1 = q[c + 1] + y, c2 = q[c + 2] + z;
+        q[a] = a0; q[a + 1] = a1; q[a + 2] = a2; q[b] = b0; q[b + 1] = b1; q[b + 2] = b2; q[c] = c0; q[c + 1] = c1; q[c + 2] = c2;
+      }
+    } else {
+      for (let e = 0, k = pos.count; e < k; e += 3) {
+        const a = 3 * e, b = a + 3, c = a + 6;
+        const cx = p[c] - p[b], cy = p[c + 1] - p[b + 1], cz = p[c + 2] - p[b + 2];
+        const ax = p[a] - p[b], ay = p[a + 1] - p[b + 1], az = p[a + 2] - p[b + 2];
+        const x = cy * az - cz * ay, y = cz * ax - cx * az, z = cx * ay - cy * ax;
+        for (const v of [a, b, c]) { q[v] = x; q[v + 1] = y; q[v + 2] = z; }
+      }
+    }
+    for (let v = 0, k = 3 * nrm.count; v < k; v += 3) {
+      const x = q[v], y = q[v + 1], z = q[v + 2], s = 1 / (Math.sqrt(x * x + y * y + z * z) || 1);
+      q[v] = x * s; q[v + 1] = y * s; q[v + 2] = z * s;
+    }
+    nrm.needsUpdate = true;
+  };
+  fast.__aeset = true;
+  P.computeVertexNormals = fast;
+  window.__aesetNormals = {orig: orig, fast: fast};
+})(0);"""
+
+
 def live_frames(client, dragging: bool, settle: bool = True) -> None:
     """Tell ``client``'s page whether a live drag goes on (``LIVE_JS``), in order with the scene
     messages queued around it; the end of a drag (``dragging`` False) with ``settle`` is drawn at the
@@ -187,6 +244,7 @@ def configure(client) -> None:
     client._websock_connection.queue_message(_messages.RunJavascriptMessage(source=HIDE_BACKGROUND_JS))
     client._websock_connection.queue_message(_messages.RunJavascriptMessage(source=motion.MOTION_JS))
     client._websock_connection.queue_message(_messages.RunJavascriptMessage(source=LIVE_JS))
+    client._websock_connection.queue_message(_messages.RunJavascriptMessage(source=NORMALS_JS))
 
 
 CAMERA_VIEWS = ("reset", "top", "side")
@@ -235,4 +293,4 @@ def camera_for(lay: scene.Layout, width: float, height: float, fov: float, kind:
     return tuple(pos), tuple(look)
 
 
-__all__ = ["configure", "live_frames", "LIVE_JS", "MATERIAL", "HIDE_BACKGROUND_JS", "camera_for", "CAMERA_VIEWS", "PANEL_PX"]
+__all__ = ["configure", "live_frames", "LIVE_JS", "NORMALS_JS", "MATERIAL", "HIDE_BACKGROUND_JS", "camera_for", "CAMERA_VIEWS", "PANEL_PX"]

@@ -945,6 +945,42 @@ def test_alternates_are_marked_in_the_scene_and_listed_at_a_click(tab, two_branc
     assert all(f"{m['eigenvalue'].real:.4g}" in listed for m in mode_table(ev))
 
 
+# three.js's computeVertexNormals and the page's (app/canvas.py NORMALS_JS) on copies of each mesh
+# geometry of the scene: indexed as drawn, the same without an index, and with a stale normal
+# attribute to reuse; per case the largest difference and the normals' count
+NORMALS_CHECK = """() => { const N = window.__aesetNormals, m = window.__viserMutable;
+    if (!N) return null;
+    const out = [];
+    const run = (g, f) => { f.call(g); return g.getAttribute("normal").array; };
+    m.scene.traverse((o) => { const g = o.geometry;
+      if (!o.isMesh || !g || !g.getAttribute("position") || g.getAttribute("position").count < 3) return;
+      const cases = [["indexed", () => g.clone()]];
+      if (g.index) cases.push(["flat", () => g.toNonIndexed()]);
+      cases.push(["stale", () => { const c = g.clone(); run(c, N.orig); const a = c.getAttribute("normal").array;
+                                   for (let i = 0; i < a.length; i++) a[i] = 0.5 - (i % 7) / 7; return c; }]);
+      for (const [kind, make] of cases) {
+        const want = run(make(), N.orig), got = run(make(), N.fast);
+        let d = want.length === got.length ? 0 : Infinity;
+        for (let i = 0; i < want.length && d < Infinity; i++) d = Math.max(d, Math.abs(want[i] - got[i]));
+        out.push({name: o.name || o.parent && o.parent.name, kind: kind, n: want.length / 3, diff: d});
+      } });
+    return out; }"""
+
+
+def test_the_page_computes_three_s_vertex_normals_exactly(tab):
+    """viser computes each mesh's vertex normals on every update (each live step's class meshes);
+    the page's own computeVertexNormals (app/canvas.py NORMALS_JS) gives three.js's normals
+    exactly, for the scene's meshes indexed, without an index and with a normal attribute to reuse."""
+    wait_until(lambda: tab.page.evaluate("() => !!window.__aesetNormals"), 30, "the page's normals")
+    rows = tab.page.evaluate(NORMALS_CHECK)
+    assert rows and {r["kind"] for r in rows} == {"indexed", "flat", "stale"}, rows
+    assert sum(r["n"] for r in rows) > 1000, rows  # the markers' meshes among them
+    assert all(r["diff"] == 0 for r in rows), [r for r in rows if r["diff"] != 0]
+    # and it is the one the meshes use
+    assert tab.page.evaluate("""() => { let g = null; window.__viserMutable.scene.traverse((o) => { if (o.isMesh && o.geometry) g = o.geometry; });
+        return g.computeVertexNormals === window.__aesetNormals.fast; }""")
+
+
 # the page's live script's counters (app/canvas.py LIVE_JS) and the canvas as its drawing buffer
 # holds it, with its pixels per CSS pixel
 LIVE_STATE = """() => { const st = window.__aesetLive, c = window.__viserMutable.canvas;
