@@ -369,7 +369,7 @@ def test_a_drag_updates_the_scene_in_place_and_ends_on_the_exact_section(served)
 
 def test_a_step_that_changes_no_class_sends_no_marker_geometry(served):
     """Drawing in place sends a class mesh only where its markers changed: the same section
-    again sends no vertices or faces at all."""
+    again, as a drag step after a drag step, sends no vertices or faces at all."""
     ex, client, s = served
     s.show_spec(DEFAULT_SPEC)
     assert s.wait(120)
@@ -377,8 +377,10 @@ def test_a_step_that_changes_no_class_sends_no_marker_geometry(served):
     s.live_set("x_cg", 0.33)
     assert s.live_wait(60)
     names = {h.name for h in s.view.layers[0]["classes"]}
+    with s.lock:  # a drag step (the exact step may have followed the last: the coarse meshes again)
+        assert s.view.update_markers(s.section, None)
     n = client.count()
-    with s.lock:
+    with s.lock:  # the same section again
         assert s.view.update_markers(s.section, None)
     sent = client.find(lambda m: m.get("name") in names and m["type"] == "SceneNodeUpdateMessage", since=n)
     assert not sent, [(m["name"], list(m["updates"])) for m in sent]
