@@ -13,10 +13,12 @@ and each fixed maneuver parameter.  Dragging one:
   place (``View.update_markers``: markers keep their positions and change class);
 - when the user lets go, the page says so at once (``RELEASE_JS``: the slider and the value its
   thumb ended on, through the folder's hidden release field; the slider's last message, which
-  viser's throttle may send after it, is then in hand) and the exact section at that value follows: from the memory or disk cache, else computed
-  with the coarse multi-start and boundary curves (the cold compute's set, ``aeset.engine.warm``),
-  shown, and stored in the cache.  A new target cancels it.  Without that message (keys, a page
-  without the script) the exact section follows once no newer target has come for a rest
+  viser's throttle may send after it, is then in hand) and the exact section at that value
+  follows: from the memory or disk cache, else computed with the coarse multi-start and boundary
+  curves (the cold compute's set, ``aeset.engine.warm``), shown, and stored in the cache.  A new
+  target cancels it.  A pause in a drag (a page that sends releases) computes that exact section
+  ahead, unshown, for the release (``LiveWorker._speculate``).  Without that message (keys, a
+  page without the script) the exact section follows once no newer target has come for a rest
   (``rest_after``: viser sends a dragged slider's value at most every 50 ms, and a loaded browser
   less often, so the rest is ``RHYTHM`` times the drag's usual gap between two messages, at
   least ``REST``).
@@ -37,6 +39,7 @@ from aeset.engine.compute import SectionSpec
 from aeset.engine.validity import ALTITUDE_MAX, bounds
 
 from .form import DEFAULT_RANGES, factor
+from .live_release import RELEASE_JS, RELEASE_WAIT_MS, RELEASE_WATCH_MS
 
 log = logging.getLogger("aeset.app")
 FOLDER_ORDER = 25  # after View, before Line
@@ -148,8 +151,10 @@ class LiveWorker:
     if the target was released (``request(target, final=True)``: the user let go), else after
     the drag's rest."""
 
-    def __init__(self, step, name: str):
+    def __init__(self, step, name: str, prepare=None):
         self._step = step
+        self._prepare = prepare  # prepare(target): the exact step's section, ahead (``_speculate``)
+        self.prepared = 0  # speculative exact steps started (tests, bench)
         self._cond = threading.Condition()
         self._pending = None
         self._last = None  # the last target requested (pending, in a step, or done)
@@ -216,15 +221,18 @@ class LiveWorker:
     def wait_idle(self, timeout: float = 30.0) -> bool:
         return self.idle.wait(timeout)
 
-    def _take(self, block: bool, rest: bool = False):
+    def _take(self, block: bool, rest: bool = False, span: float | None = None):
         """The pending target (None if none): waiting for one (``block``), or (``rest``) until
-        the drag has rested since the last request (``rest_after``) or was released."""
+        the drag has rested since the last request (``span``, else ``rest_after``, or after a
+        release ``REST_RELEASED``) or was released."""
         with self._cond:
             while block and self._pending is None and not self._closed:
                 self.idle.set()
                 self._cond.wait()
+            if span is None:
+                span = REST_RELEASED if self.releases else rest_after(self.gaps)
             while rest and self._pending is None and not self._closed and not self._released:
-                left = self._stamp + (REST_RELEASED if self.releases else rest_after(self.gaps)) - time.monotonic()
+                left = self._stamp + span - time.monotonic()
                 if left <= 0:
                     break
                 self._cond.wait(left)
@@ -244,7 +252,12 @@ class LiveWorker:
             while target is not None:
                 if not self._released:  # a drag step, then the rest (or the release) for a newer one
                     self._safe(target, False)
-                    newer = self._take(block=False, rest=True)
+                    newer = None
+                    if self.releases and self._prepare is not None:  # a pause: the exact step ahead
+                        newer = self._take(block=False, rest=True, span=rest_after(self.gaps))
+                        if newer is None:
+                            self._speculate(target)
+                    newer = newer if newer is not None else self._take(block=False, rest=True)
                     if newer is not None:
                         target = newer
                         continue
@@ -252,6 +265,21 @@ class LiveWorker:
                     return
                 self._safe(target, True)
                 target = self._take(block=False)
+
+    def _speculate(self, target) -> None:
+        """A pause in a drag of a page that sends releases (no newer target for ``rest_after`` the
+        drag's usual gap, the rest of a page without them): the exact step's section for the
+        target, computed ahead (``prepare``) and kept, not shown, until the release (or the
+        ``REST_RELEASED`` fallback) asks for it; a newer target cancels it (``cancel_final``)
+        within a Newton round of its multi-start and flood.  Not at the drag's own pace: the two
+        cores are the browser's too."""
+        if self._prepare is None or self._released or self._closed:
+            return
+        self.prepared += 1
+        try:
+            self._prepare(target)
+        except Exception:  # noqa: BLE001 - as _safe
+            log.exception("live step failed")
 
     def _safe(self, target, final: bool) -> None:
         try:
@@ -264,62 +292,6 @@ class LiveWorker:
             self.steps += 1
 
 
-# the page's side of a release: after a mouse (or touch) down on a slider, the mouse up (or a key's up on a
-# focused slider) names the slider and the value its thumb ended on (its aria-valuenow) at once, in the
-# Live folder's hidden release field (sent directly, not through viser's 50 ms throttle, which keeps one
-# message of all the inputs).  The throttle may still hold the slider's last value: it leaves within
-# ``RELEASE_WATCH_MS``, and if it differs from the one named (the thumb not yet redrawn) it is named
-# again.  A page without the thumb's value names the last value sent once the throttle sent it (or
-# after ``RELEASE_WAIT_MS``, when none was held back).  ``sendMessage`` is wrapped by a property: viser
-# assigns it anew on each connection.
-RELEASE_WAIT_MS = 60
-RELEASE_WATCH_MS = 120
-RELEASE_JS = """(function release(n) {
-  const m = window.__viserMutable;
-  if (!m || typeof m.sendMessage !== "function") { if (n < 300) setTimeout(() => release(n + 1), 100); return; }
-  const R = window.__aesetRelease = window.__aesetRelease || {field: null, count: 0, sent: 0, early: 0};
-  R.field = %r;
-  if (R.installed) return;
-  R.installed = true;
-  const last = {};  // slider id -> the last value sent for it
-  let real = m.sendMessage, down = null, held = null, timer = null, watch = null;
-  const post = (id, v) => {
-    if (!R.field) return;
-    R.sent++;
-    real({type: "GuiUpdateMessage", uuid: R.field, updates: {value: id + " " + v + " " + (++R.count)}});
-  };
-  const name = (id) => { clearTimeout(timer); held = null; if (id in last) post(id, last[id]); };
-  const thumb = (id) => {  // the value the slider's thumb shows, or null
-    const root = document.getElementById(id);
-    const t = root && root.querySelector("[aria-valuenow]");
-    const v = t ? parseFloat(t.getAttribute("aria-valuenow")) : NaN;
-    return Number.isFinite(v) ? v : null;
-  };
-  const wrapped = (msg) => {
-    real(msg);
-    if (msg && msg.type === "GuiUpdateMessage" && msg.uuid !== R.field && msg.updates && typeof msg.updates.value === "number") {
-      const id = msg.uuid, v = msg.updates.value;
-      last[id] = v;
-      if (held === id) name(id);
-      if (watch && watch.id === id && performance.now() < watch.until && v !== watch.v) { watch.v = v; post(id, v); }
-    }
-  };
-  Object.defineProperty(m, "sendMessage", {get: () => wrapped, set: (f) => { real = f; }, configurable: true});
-  const press = (e) => { const el = e.target && e.target.closest ? e.target.closest(".mantine-Slider-root") : null; down = el ? el.id : null; };
-  const lift = () => {
-    if (!down) return;
-    const id = down, v = thumb(id);
-    down = null; clearTimeout(timer);
-    if (!(id in last)) return;  // the slider never sent a value: nothing to let go of
-    if (v === null) { held = id; timer = setTimeout(() => name(held), %d); return; }
-    held = null; R.early++;
-    watch = {id: id, v: v, until: performance.now() + %d};
-    post(id, v);
-  };
-  addEventListener("mousedown", press, true); addEventListener("touchstart", press, true);
-  addEventListener("mouseup", lift, true); addEventListener("touchend", lift, true);
-  addEventListener("keyup", (e) => { press(e); lift(); }, true);  // arrow keys on a focused slider
-})(0);"""
 
 
 class LivePanel:

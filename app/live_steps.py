@@ -31,6 +31,7 @@ class LiveSteps:
     live_values: dict = {}  # slider key -> display value
     live_token = 0  # bumped by every selection shown: a drag's target carries the one it was made for
     live_aircraft = None  # the base spec's aircraft data, loaded once for the drag steps
+    _live_ahead = None  # (target, section identity, analysis, section): an exact step computed ahead
 
     def _live_attach(self, section) -> None:
         """A section shown by a selection (not a live step): its sliders; no live target left."""
@@ -77,6 +78,30 @@ class LiveSteps:
         """Until the drag's last target has its exact section (or failed): tests, bench."""
         return self.live_worker.wait_idle(timeout)
 
+    def _live_prepare(self, target) -> None:
+        """The exact section at a drag step's target, computed while the worker waits for a newer
+        target or the release (``LiveWorker._speculate``) and kept for the exact step at that target
+        while the chain still shows the section it was warm-started from; a newer target cancels it."""
+        values, key, token = target
+        with self.lock:
+            shown, needs, base = self.chain.section, self.chain.identity("section"), self.live_base
+            analysis = self.view.options.colouring != "class"
+            if token != self.live_token or base is None or shown is None:
+                return
+        spec = live_spec(base, values)
+        app, cancel = self.app, self.live_worker.cancel_final
+        if app.lookup(spec) is not None:
+            return
+        ac = resolve_aircraft(spec, loaded=self.live_aircraft)
+        try:
+            sec = app.limited(lambda: compute(spec, aircraft=ac, warm_start=shown, cancel=cancel, boundaries=False,
+                                              point_analysis=analysis), cancel)
+        except (Cancelled, AesetError):
+            return
+        with self.lock:
+            if token == self.live_token and self.chain.current(needs) and not cancel.is_set():
+                self._live_ahead = (target, needs, analysis, sec)
+
     def _live_step(self, target, final: bool) -> None:
         values, key, token = target
         with self.lock:
@@ -84,6 +109,9 @@ class LiveSteps:
             analysis = self.view.options.colouring != "class"  # a level colouring needs the point analysis
             if token != self.live_token or base is None or shown is None:  # sliders of another selection
                 return
+            ahead, self._live_ahead = self._live_ahead, None
+            if ahead is not None and not (ahead[0] == target and self.chain.current(ahead[1]) and ahead[2] == analysis):
+                ahead = None  # computed for another target or from another section
         spec = live_spec(base, values)
         app, cancel = self.app, self.live_worker.cancel_final
         hit = False
@@ -91,6 +119,8 @@ class LiveSteps:
             if final:
                 sec = app.lookup(spec)
                 hit = sec is not None
+                if sec is None and ahead is not None:  # computed ahead, while the worker waited
+                    sec = ahead[3]
                 if sec is None:  # the exact set: multi-start, as a cold compute; point analysis and curves follow
                     ac = resolve_aircraft(spec, loaded=self.live_aircraft)
                     sec = app.limited(lambda: compute(spec, aircraft=ac, warm_start=shown, cancel=cancel,

@@ -58,7 +58,7 @@ class Session(Choosing, PointDepth, Exporting, LiveSteps):
         self.jobs = Jobs(self.lock, name=str(client.client_id), on_progress=self._progress, on_busy=self._busy,
                          on_cancelled=lambda: self.say("cancelled"), on_error=lambda m: self.say(m, error=True))
         self.live_panel = LivePanel(client.gui)  # the Live folder: sliders, drag -> live steps
-        self.live_worker = LiveWorker(self._live_step, str(client.client_id))
+        self.live_worker = LiveWorker(self._live_step, str(client.client_id), self._live_prepare)
         self._wire()
         self._sync_caveat()
         client.scene.on_click()(lambda event: self.click_ray(event.ray_origin, event.ray_direction))

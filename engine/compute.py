@@ -266,6 +266,7 @@ class Grid:
         self.range = self.problems[0].range
         self.warm = warm
         self.overlap = None  # background solves (flood.Overlap), once started
+        self.cancel = None  # compute's cancel: the overlapped solves check it each round
 
     def solve(self, idx: np.ndarray, z0: np.ndarray | None, options: TrimOptions, jacobian_inverse=None):
         """Trim grid points idx from seeds z0 (or default guesses), stepping with the inverse
@@ -325,6 +326,7 @@ def compute(spec: SectionSpec, *, aircraft: Aircraft | None = None, extra_dirs=(
     ac = aircraft if aircraft is not None else resolve_aircraft(spec, extra_dirs)
     validate_spec(spec, ac)
     grid = Grid(spec, ac, warm=warm_start is not None)
+    grid.cancel = cancel
     st = State(grid.P, grid.k)
     prog = Progress(progress, cancel, grid.P)
     options = spec.options if warm_start is None or multistart else drag_options(spec.options)

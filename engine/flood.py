@@ -220,7 +220,8 @@ class Overlap:
     a round (``engine/lockstep.py``), so the background's long runs (points that never converge take
     all of their 80 or 30 iterations) share the flood's model calls instead of taking their own after
     it.  Every solve's result is the one it gets alone: its rows are evaluated and stepped as alone,
-    with the inverse Jacobians kept as a warm grid's solves keep them."""
+    with the inverse Jacobians kept as a warm grid's solves keep them.  A cancel (``Grid.cancel``,
+    compute's) stops them between two rounds."""
 
     def __init__(self, grid):
         self.grid, self.problem, self.lockstep = grid, grid.problems[0], Lockstep()
@@ -241,7 +242,10 @@ class Overlap:
     def _finish(self, job) -> dict:
         """The result of a solve (``Grid.solve``'s dict), advancing all until it is complete."""
         it, z, jac = job
+        cancel = self.grid.cancel
         while not it.finished:
+            if cancel is not None and cancel.is_set():  # a newer live target: given up within a round
+                raise Cancelled("computation cancelled")
             self.lockstep.round()
         return {"z": z, **it.result(), "jacobian_inverse": jac.H}
 

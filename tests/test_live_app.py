@@ -271,6 +271,80 @@ def test_the_sliders_last_message_after_its_release_is_in_hand(monkeypatch):
     assert seen[-1] == (2, True), seen
 
 
+def test_a_pause_computes_the_exact_step_ahead_and_a_newer_target_cancels_it(monkeypatch):
+    """After a drag step with no newer target waiting, the worker computes the exact step's section
+    ahead (``prepare``); a newer target cancels it (``cancel_final``: the engine gives up within a
+    Newton round); one that ran to its end is there for the release, which then runs the exact step."""
+    monkeypatch.setattr(live, "REST_RELEASED", 5.0)
+    seen = []
+
+    def step(target, final):
+        seen.append(("step", target, final))
+
+    def prepare(target):
+        seen.append(("prepare", target))
+        cancelled = w.cancel_final.wait(10 if target == 1 else 0.3)  # 1: until the next target comes
+        seen.append(("cancelled" if cancelled else "done", target))
+
+    w = LiveWorker(step, "test", prepare)
+    w.releases = 1  # a page that sends releases: the rest is the 5 s fallback
+    w.request(1)
+    t0 = time.monotonic()
+    while ("prepare", 1) not in seen:
+        assert time.monotonic() - t0 < 10
+        time.sleep(0.01)
+    w.request(2)  # the drag goes on
+    t0 = time.monotonic()
+    while ("done", 2) not in seen:
+        assert time.monotonic() - t0 < 10
+        time.sleep(0.01)
+    w.request(2, final=True)
+    assert w.wait_idle(10)
+    w.close()
+    assert seen == [("step", 1, False), ("prepare", 1), ("cancelled", 1), ("step", 2, False), ("prepare", 2),
+                    ("done", 2), ("step", 2, True)], seen
+    assert w.prepared == 2
+
+
+def test_an_exact_step_computed_ahead_is_shown_at_the_release_without_computing_again(served, monkeypatch):
+    """After a first drag and release, a drag that pauses at x_cg 0.33 (the fallback rest is 30 s):
+    the worker computes the exact section there ahead; the release then shows it with no compute
+    of its own, the cold compute's set, and completes it with its curves as ever."""
+    from aeset.app import live_steps
+
+    ex, client, s = served
+    s.show_spec(DEFAULT_SPEC)
+    assert s.wait(120)
+    s.live_wait(30)
+    monkeypatch.setattr(live, "REST_RELEASED", 30.0)
+    s.live_set("x_cg", 0.34)
+    s.live_release("x_cg", 0.34)  # the page sends releases
+    assert s.live_wait(60)
+    calls = []
+    real = live_steps.compute
+
+    def counted(spec, **k):
+        calls.append((spec.x_cg, k.get("multistart", True)))
+        return real(spec, **k)
+    monkeypatch.setattr(live_steps, "compute", counted)
+    prepared = s.live_worker.prepared
+    s.live_set("x_cg", 0.33)
+    t0 = time.monotonic()
+    while s._live_ahead is None:
+        assert time.monotonic() - t0 < 60, "no exact step computed ahead"
+        time.sleep(0.02)
+    assert s.live_worker.prepared == prepared + 1
+    assert s.section_source == "live x_cg 0.33"  # computed ahead, not shown
+    assert calls == [(0.33, False), (0.33, True)], calls  # the drag step, the exact step ahead
+    s.live_release("x_cg", 0.33)
+    assert s.live_wait(60)
+    assert calls == [(0.33, False), (0.33, True)], calls  # the release computed nothing more
+    assert s.section_source == "exact x_cg 0.33" and not s.error, s.message
+    cold = compute(live_spec(s.live_base, s.live_values))
+    assert np.mean(np.all(_labels(s.section) == _labels(cold), axis=-1)) >= 0.995
+    assert s.message.endswith("boundary curves drawn"), s.message
+
+
 def test_the_page_names_the_released_slider_and_its_last_value():
     """``RELEASE_JS``: the release message names the slider and the value its thumb ended on (the
     page's side is exercised by the browser's live tests); the panel parses it."""
@@ -376,6 +450,11 @@ def test_a_step_that_changes_no_class_sends_no_marker_geometry(served):
     s.live_wait(30)
     s.live_set("x_cg", 0.33)
     assert s.live_wait(60)
+    # the exact step's own messages can still be on their way (a loaded socket): until none comes
+    t0, n = time.monotonic(), -1
+    while client.count() != n and time.monotonic() - t0 < 20:
+        n = client.count()
+        time.sleep(0.5)
     names = {h.name for h in s.view.layers[0]["classes"]}
     with s.lock:  # a drag step (the exact step may have followed the last: the coarse meshes again)
         assert s.view.update_markers(s.section, None)

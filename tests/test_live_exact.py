@@ -62,3 +62,33 @@ def test_the_exact_steps_background_solves_give_its_result_in_fewer_model_calls(
     cold = compute(spec, aircraft=ac, boundaries=False)
     same = (now["status"] == cold["status"]) & (now["stability"] == cold["stability"])
     assert np.mean(same) >= 0.995  # issue 18's criterion; 100 % here
+
+
+def test_a_cancel_stops_the_exact_step_within_a_round(calls):
+    """A newer live target (compute's cancel) stops the exact step between two rounds of its flood
+    and background solves, not at the end of a flood wave or of the multi-start's 80 iterations."""
+    import threading
+
+    from aeset.engine.flood import Cancelled
+
+    prev = compute(replace(SPEC, x_cg=0.375), boundaries=False)
+    spec = replace(SPEC, x_cg=0.39)
+    prev = compute(spec, aircraft=resolve_aircraft(spec), warm_start=prev, multistart=False, boundaries=False,
+                   point_analysis=False)
+    for at in (12, 40):  # in the flood with the multi-start beside it; in the multi-start's long run
+        cancel = threading.Event()
+        calls[0] = 0
+        f = equations.Dynamics.f_and_load
+
+        def cancelling(self, *a, **k):
+            if calls[0] == at:
+                cancel.set()
+            return f(self, *a, **k)
+        equations.Dynamics.f_and_load = cancelling
+        try:
+            with pytest.raises(Cancelled):
+                compute(spec, aircraft=resolve_aircraft(spec), warm_start=prev, boundaries=False, cancel=cancel)
+        finally:
+            equations.Dynamics.f_and_load = f
+        # the round the cancel came in finishes (its model call, the final residuals riding along)
+        assert calls[0] <= at + 2, (at, calls[0])
