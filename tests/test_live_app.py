@@ -450,15 +450,15 @@ def test_a_step_that_changes_no_class_sends_no_marker_geometry(served):
     s.live_wait(30)
     s.live_set("x_cg", 0.33)
     assert s.live_wait(60)
-    # the exact step's own messages can still be on their way (a loaded socket): until none comes
+    names = {h.name for h in s.view.layers[0]["classes"]}
+    with s.lock:  # a drag step (the exact step may have followed the last: the coarse meshes again)
+        assert s.view.update_markers(s.section, None)
+    # the messages of that and of the steps before it can still be on their way (a loaded
+    # socket): counted from once none has come for half a second
     t0, n = time.monotonic(), -1
     while client.count() != n and time.monotonic() - t0 < 20:
         n = client.count()
         time.sleep(0.5)
-    names = {h.name for h in s.view.layers[0]["classes"]}
-    with s.lock:  # a drag step (the exact step may have followed the last: the coarse meshes again)
-        assert s.view.update_markers(s.section, None)
-    n = client.count()
     with s.lock:  # the same section again
         assert s.view.update_markers(s.section, None)
     sent = client.find(lambda m: m.get("name") in names and m["type"] == "SceneNodeUpdateMessage", since=n)
