@@ -353,7 +353,8 @@ def compute(spec: SectionSpec, *, aircraft: Aircraft | None = None, extra_dirs=(
             fill(grid, st, pts, (0, 1), options, prog, n0 * n1 * j, alternates, seed_first=seeded)
             prog(n0 * n1 * (j + 1), f"slice {j + 1}/{n2}")
     prog(grid.P, "linearising")
-    sec = _assemble(grid, st, ac, spec, alternates, time.perf_counter() - t0, point_analysis)
+    sec = _assemble(grid, st, ac, spec, alternates, time.perf_counter() - t0, point_analysis,
+                    drag=warm_start is not None and not multistart)
     if warm_start is not None:
         warm_section(sec, grid, warm_start, options, moved, tries)
     if boundaries and len(grid.shape) >= 2:
@@ -367,7 +368,7 @@ def compute(spec: SectionSpec, *, aircraft: Aircraft | None = None, extra_dirs=(
 
 
 def _assemble(grid: Grid, st: State, ac: Aircraft, spec: SectionSpec, alternates, seconds,
-              point_analysis: bool = True) -> Section:
+              point_analysis: bool = True, drag: bool = False) -> Section:
     system = grid.system
     n, m = system.n, system.m
     P = grid.P
@@ -376,7 +377,7 @@ def _assemble(grid: Grid, st: State, ac: Aircraft, spec: SectionSpec, alternates
     lin = empty_linearization(P, n, m)
     att = np.flatnonzero(st.status == ATTAINABLE)
     x[att], u[att] = st.z[att, :n], st.z[att, n:]
-    linearise_points(grid, lin, att, x, u, point_analysis)
+    linearise_points(grid, lin, att, x, u, point_analysis, drag)
     shape = grid.shape
     data = {
         "x": x.reshape(shape + (n,)), "u": u.reshape(shape + (m,)),

@@ -59,20 +59,45 @@ def linearize(problem: "TrimProblem", x: np.ndarray, u: np.ndarray, *, rel_step:
     return D[:, :, :n], D[:, :, n:], A_plus, A_minus
 
 
-def state_matrix(problem, x: np.ndarray, u: np.ndarray) -> np.ndarray:
+# a drag step's state matrix takes the columns of these states by forward differences (one row
+# each instead of two): the loads of the models of engine/models are affine in the rates (damping
+# derivatives times p b / 2V, ...) and the rigid-body terms quadratic, so f has no kink along them
+# and a forward difference with the step sqrt(eps) max(|x|, range) is off by about 1e-8 of a column;
+# the columns of alpha and beta, where the tables have their breakpoints, stay central.  A drag
+# step's A serves its classes only (the exact step takes the central one).  On bench/live.py's two
+# sweeps: model rows a step 10,310 -> 8,774 (Mach), 11,339 -> 9,827 (x_cg), the labels against cold
+# the same (100 %, 99.981 %); drag steps of the f18-harv, f14, f16 and jsbsim:A4: every class that
+# of the central A, the columns within 1.1e-8 of it
+DRAG_FORWARD = ("p", "q", "r")
+
+
+def state_matrix(problem, x: np.ndarray, u: np.ndarray, forward: tuple[str, ...] = ()) -> np.ndarray:
     """A = f_x (E, n, n) by central differences over the states only (2 n rows a point), with the
     steps of ``trim.linearize``, so that it is the stored A exactly: on a table breakpoint both are
-    the mean of the one-sided Jacobians, and a trial there is classified as the grid points are."""
+    the mean of the one-sided Jacobians, and a trial there is classified as the grid points are.
+    ``forward``: states whose columns are forward differences instead, from the point's own row and
+    one row each (a drag step's rates, ``DRAG_FORWARD``), with the step sqrt(eps) max(|x_j|, range_j)."""
     E, n = x.shape
-    h = np.finfo(float).eps ** (1.0 / 3.0) * np.maximum(np.abs(x), problem.range[..., :n])  # over conditions: per point
-    xx = np.repeat(x[:, None, :], 2 * n, axis=1)
-    idx = np.arange(n)
-    xx[:, idx, idx] += h
-    xx[:, n + idx, idx] -= h
-    uu = np.repeat(u[:, None, :], 2 * n, axis=1)
-    dyn = problem.at(np.repeat(np.arange(E), 2 * n)).dyn  # each row in its point's condition
-    F = dyn.f(xx.reshape(-1, n), uu.reshape(E * 2 * n, -1)).reshape(E, 2 * n, n)
-    return ((F[:, :n, :] - F[:, n:, :]) / (2.0 * h[:, :, None])).transpose(0, 2, 1)
+    states = problem.system.states
+    fw = [j for j in range(n) if states[j] in forward]
+    ce = [j for j in range(n) if states[j] not in forward]
+    scale = np.maximum(np.abs(x), problem.range[..., :n])  # over conditions: per point
+    h = np.finfo(float).eps ** (1.0 / 3.0) * scale[:, ce]
+    hf = np.finfo(float).eps ** 0.5 * scale[:, fw]
+    c, f0 = len(ce), (1 if fw else 0)  # the rows of a point: +h (central), -h (central), itself, +h (forward)
+    B = 2 * c + f0 + len(fw)
+    xx = np.repeat(x[:, None, :], B, axis=1)
+    xx[:, np.arange(c), ce] += h
+    xx[:, c + np.arange(c), ce] -= h
+    xx[:, 2 * c + f0 + np.arange(len(fw)), fw] += hf
+    uu = np.repeat(u[:, None, :], B, axis=1)
+    dyn = problem.at(np.repeat(np.arange(E), B)).dyn  # each row in its point's condition
+    F = dyn.f(xx.reshape(-1, n), uu.reshape(E * B, -1)).reshape(E, B, n)
+    A = np.empty((E, n, n))
+    A[:, :, ce] = ((F[:, :c, :] - F[:, c:2 * c, :]) / (2.0 * h[:, :, None])).transpose(0, 2, 1)
+    if fw:
+        A[:, :, fw] = ((F[:, 2 * c + 1:, :] - F[:, 2 * c:2 * c + 1, :]) / hf[:, :, None]).transpose(0, 2, 1)
+    return A
 
 
 def empty_linearization(N: int, n: int, m: int) -> dict[str, np.ndarray]:
@@ -84,7 +109,7 @@ def empty_linearization(N: int, n: int, m: int) -> dict[str, np.ndarray]:
 
 
 def fill_linearization(out: dict, idx: np.ndarray, problem: "TrimProblem", x: np.ndarray, u: np.ndarray,
-                       *, point_analysis: bool = True, modes: bool = True) -> None:
+                       *, point_analysis: bool = True, modes: bool = True, drag: bool = False) -> None:
     """Linearise the equilibria (x, u) and write A, B, eigen-decomposition, class and the
     breakpoint flag into rows idx of ``out`` (from ``empty_linearization``).  Without
     ``point_analysis`` only A (``state_matrix``: the same central differences over the states
@@ -93,9 +118,9 @@ def fill_linearization(out: dict, idx: np.ndarray, problem: "TrimProblem", x: np
     rest when read): B, the eigenvectors, mode names, participation, levels and breakpoint flag
     stay unset.  Without
     ``modes`` the mode names, participation factors and levels stay unset (a ``TrimBatch``
-    keeps none of them)."""
+    keeps none of them).  ``drag``: a drag step's A (``DRAG_FORWARD``)."""
     if not point_analysis:   # the class certified where it can be (engine/inertia.py), else eigvals
-        A = state_matrix(problem, x, u)
+        A = state_matrix(problem, x, u, DRAG_FORWARD if drag else ())
         out["A"][idx], (out["stability"][idx], out["eigenvalues"][idx], _) = A, classes(A)
         return
     A, B, Ap, Am = linearize(problem, x, u, sides=True)

@@ -211,19 +211,21 @@ def point_analysis_data(sec, spec, aircraft) -> dict:
     return {k: v.reshape(grid.shape + v.shape[1:]) for k, v in lin.items()}
 
 
-def linearise_points(grid, lin: dict, att: np.ndarray, x: np.ndarray, u: np.ndarray, point_analysis: bool) -> None:
+def linearise_points(grid, lin: dict, att: np.ndarray, x: np.ndarray, u: np.ndarray, point_analysis: bool,
+                     drag: bool = False) -> None:
     """``fill_linearization`` of the grid points ``att`` (flat; x, u (P, n), (P, m)) into ``lin``:
     per flight condition, or (a warm start's grid without ``point_analysis``: a drag step, A,
-    eigenvalues and classes only) in one batch over all of them, as ``solve_over`` solves them."""
+    eigenvalues and classes only) in one batch over all of them, as ``solve_over`` solves them.
+    ``drag``: a drag step (its A with the rates' columns by forward differences, ``linearise.DRAG_FORWARD``)."""
     from .linearise import fill_linearization
 
     groups = np.unique(grid.group[att])
     if groups.size > 1 and grid.warm and not point_analysis:
-        fill_linearization(lin, att, problem_over(grid, att), x[att], u[att], point_analysis=False)
+        fill_linearization(lin, att, problem_over(grid, att), x[att], u[att], point_analysis=False, drag=drag)
         return
     for g in groups:
         i = att[grid.group[att] == g]
-        fill_linearization(lin, i, grid.problems[g], x[i], u[i], point_analysis=point_analysis)
+        fill_linearization(lin, i, grid.problems[g], x[i], u[i], point_analysis=point_analysis, drag=drag)
 
 
 def _keep_reasons(grid, st, warm, idx: np.ndarray) -> None:

@@ -218,7 +218,7 @@ def test_a_warm_start_over_many_flight_conditions_is_one_batch_with_the_same_tri
     for sec in (step, compute(spec, boundaries=False, warm_start=prev)):
         assert np.mean(np.all(_labels(cold) == _labels(sec), axis=-1)) >= 0.995
     # the drag step's A, linearised in one batch over the conditions, is each condition's own
-    from aeset.engine.linearise import state_matrix
+    from aeset.engine.linearise import DRAG_FORWARD, state_matrix
 
     att = np.flatnonzero(step.attainable.ravel())
     n = len(step.states)
@@ -226,7 +226,7 @@ def test_a_warm_start_over_many_flight_conditions_is_one_batch_with_the_same_tri
     x, u = step["x"].reshape(grid.P, n), step["u"].reshape(grid.P, -1)
     for g in np.unique(grid.group[att]):
         i = att[grid.group[att] == g]
-        np.testing.assert_allclose(A[i], state_matrix(grid.problems[g], x[i], u[i]), rtol=1e-12, atol=1e-12)
+        np.testing.assert_allclose(A[i], state_matrix(grid.problems[g], x[i], u[i], DRAG_FORWARD), rtol=1e-12, atol=1e-12)
 
 
 def test_a_drag_along_one_value_extrapolates_its_seeds():

@@ -1,0 +1,77 @@
+"""A drag step's state matrix (engine/linearise.py ``DRAG_FORWARD``): the rates' columns by forward
+differences, one model row each, the others central as the exact step's; the same classes."""
+from dataclasses import replace
+
+import numpy as np
+
+from aeset.engine import equations
+from aeset.engine.compute import AxisSpec, Grid, SectionSpec, compute, resolve_aircraft
+from aeset.engine.linearise import DRAG_FORWARD, state_matrix
+from aeset.engine.stability import classify
+from aeset.engine.units import DEG
+
+BASE = SectionSpec("f16-sl", "reduced", ("alpha", "beta", "omega_v"),
+                   (AxisSpec("alpha", -10 * DEG, 45 * DEG, 24), AxisSpec("beta", -20 * DEG, 20 * DEG, 20)),
+                   fixed=(("omega_v", 0.0),), altitude=5000.0, mach=0.4)
+
+
+def _column_error(A, ref):
+    """|A - ref| relative to each column's largest entry of ref."""
+    return np.abs(A - ref) / np.maximum(np.abs(ref).max(axis=1, keepdims=True), 1e-6)
+
+
+def test_forward_rate_columns_are_the_central_ones_to_1e_7_and_the_rest_identical():
+    sec = compute(BASE, boundaries=False)
+    prob = Grid(BASE, resolve_aircraft(BASE)).problems[0]
+    att = np.flatnonzero(sec.attainable.ravel())
+    x, u = sec["x"].reshape(-1, 5)[att], sec["u"].reshape(-1, 3)[att]
+    central = state_matrix(prob, x, u)
+    np.testing.assert_array_equal(central, sec["A"].reshape(-1, 5, 5)[att])  # the stored (cold) A exactly
+    mixed = state_matrix(prob, x, u, DRAG_FORWARD)
+    rates = [prob.system.states.index(s) for s in DRAG_FORWARD]
+    others = [j for j in range(5) if j not in rates]
+    np.testing.assert_array_equal(mixed[:, :, others], central[:, :, others])
+    err = _column_error(mixed, central)[:, :, rates]
+    # a forward difference's error is about h f'' / 2, h = sqrt(eps) of the scale: far below 1e-7
+    # of a column, but not zero (they are other differences)
+    assert err.max() < 1e-7 and err.max() > 0.0, err.max()
+    # an independent reference: central differences at a tenth of the step (error ~ h^2 f''')
+    fine = np.empty_like(central)
+    h = 1e-7 * np.maximum(np.abs(x), prob.range[:5])
+    for j in rates:
+        xp, xm = x.copy(), x.copy()
+        xp[:, j] += h[:, j]
+        xm[:, j] -= h[:, j]
+        fine[:, :, j] = (prob.dyn.f(xp, u) - prob.dyn.f(xm, u)) / (2 * h[:, j, None])
+    assert _column_error(mixed, fine)[:, :, rates].max() < 1e-6
+
+
+def test_a_drag_step_takes_eight_rows_a_point_and_gives_the_classes_of_the_central_a():
+    prev = compute(BASE, boundaries=False)
+    spec = replace(BASE, x_cg=0.31)
+    rows = []
+    f = equations.Dynamics.f
+
+    def counted(self, x, u, blocks=None):
+        rows.append(np.shape(x)[0])
+        return f(self, x, u, blocks)
+
+    equations.Dynamics.f = counted
+    try:
+        step = compute(spec, boundaries=False, warm_start=prev, multistart=False, point_analysis=False)
+    finally:
+        equations.Dynamics.f = f
+    att = np.flatnonzero(step.attainable.ravel())
+    assert att.size > 100
+    # the state matrix's call (Dynamics.f is only called by it in a drag step): 2 x 2 central rows
+    # (alpha, beta), the point's own and 3 forward ones (p, q, r), instead of 2 x 5
+    assert rows == [8 * att.size], (rows, att.size)
+    prob = Grid(spec, resolve_aircraft(spec)).problems[0]
+    x, u = step["x"].reshape(-1, 5)[att], step["u"].reshape(-1, 3)[att]
+    central = state_matrix(prob, x, u)
+    np.testing.assert_array_equal(step["stability"].ravel()[att], classify(np.linalg.eigvals(central)))
+    # the exact step (multi-start) keeps the central A of a cold compute
+    exact = compute(spec, boundaries=False, warm_start=prev, point_analysis=False)
+    ea = np.flatnonzero(exact.attainable.ravel())
+    np.testing.assert_array_equal(exact["A"].reshape(-1, 5, 5)[ea],
+                                  state_matrix(prob, exact["x"].reshape(-1, 5)[ea], exact["u"].reshape(-1, 3)[ea]))
