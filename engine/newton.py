@@ -21,6 +21,7 @@ from .status import ATTAINABLE, CONTROL_SATURATED, NOT_CONVERGED, SINGULAR_JACOB
 # 1e-8 of their steps; a converging point's iterates never come back closer than its steps)
 CYCLE_PERIODS = (2, 3, 4)
 CYCLE_RATIO = 1e-6
+CYCLE_ROUNDING = 1e-13  # repeat distances (in ranges) that differ by less are equal: rounding
 CYCLE_FROM = 4  # fresh steps in a row before a point is watched (its period's iterates must be fresh ones)
 
 
@@ -66,6 +67,7 @@ class Newton:
         self.trail[0] = z
         self.run = np.zeros(N, dtype=np.int16)  # fresh steps in a row that led to the current iterate
         self.hits = np.zeros((N, len(CYCLE_PERIODS)), dtype=np.int8)  # steps in a row that repeated a period
+        self.apart = np.full((N, len(CYCLE_PERIODS)), np.inf)  # each period's last repeat distance (of a hit)
         self.last = np.full((N, k), np.nan)
         self.left = []   # points stopped since the last ``due()``
         self.is_conv = np.zeros(N, dtype=bool)
@@ -143,17 +145,24 @@ class Newton:
         self.run[active] = run
         out = np.zeros(active.size, dtype=bool)
         cand = np.flatnonzero(run >= CYCLE_FROM)
-        self.hits[active[run < CYCLE_FROM]] = 0
+        young = active[run < CYCLE_FROM]
+        self.hits[young], self.apart[young] = 0, np.inf
         if cand.size == 0 or not CYCLE_PERIODS:
             return out
         pts, rc = active[cand], r if np.ndim(r) == 1 else r[cand]
         back = self.trail[((t - np.arange(1, L)) % L)[:, None], pts[None, :]]  # z_t-1, ..., z_t-L+1
         d = np.max(np.abs(za[cand][None] - back) / rc, axis=-1)  # (L - 1, C): |z_t - z_t-j|, j = 1, 2, ...
-        hits = self.hits[pts]
+        hits, apart = self.hits[pts], self.apart[pts]
         for i, p in enumerate(CYCLE_PERIODS):
-            hits[:, i] = np.where(d[p - 1] <= CYCLE_RATIO * d[0], hits[:, i] + 1, 0)
+            # a hit: the iterate repeats the one p steps back to CYCLE_RATIO of its step, and not
+            # farther than at the last hit (beyond rounding): a point leaving an unstable cycle of
+            # Newton's map (the repeats growing step by step) is not stopped; it may still converge
+            near = d[p - 1] <= CYCLE_RATIO * d[0]
+            hit = near & (d[p - 1] <= apart[:, i] + CYCLE_ROUNDING)
+            hits[:, i] = np.where(hit, hits[:, i] + 1, 0)
+            apart[:, i] = np.where(hit, d[p - 1], np.where(near, d[p - 1], np.inf))
             out[cand] |= hits[:, i] >= p
-        self.hits[pts] = hits
+        self.hits[pts], self.apart[pts] = hits, apart
         return out
 
     def due(self) -> np.ndarray:

@@ -52,6 +52,43 @@ def test_a_two_cycle_is_stopped_and_a_converging_point_is_not():
     assert b.residual_norm[1] <= opts.residual_tol
 
 
+class Arctan(Cubic):
+    """f(x) = arctan x: Newton's map has an unstable 2-cycle +-c (arctan c = 2 c / (1 + c^2),
+    c = 1.3917...); started just inside it, the iterates alternate near +-c with a deviation that
+    grows every step, escape, and converge to the root 0 (a review's counterexample)."""
+
+    def residual(self, z, y, blocks=None):
+        return np.stack([np.arctan(z[:, 0]), z[:, 1] - y[:, 0]], axis=1)
+
+
+def test_a_point_leaving_an_unstable_cycle_is_not_stopped(monkeypatch):
+    """The repeats of a point that leaves an unstable cycle of Newton's map grow: it is not taken
+    for a cycling point, and converges as it does without the watch."""
+    import aeset.engine.newton as newton
+
+    opts = TrimOptions(max_iterations=80)
+    solve = lambda x0: Arctan().solve(np.zeros((len(x0), 1)), np.stack([x0, np.zeros(len(x0))], axis=1),  # noqa: E731
+                                      opts, linearize_result=False)
+    periods = newton.CYCLE_PERIODS
+    monkeypatch.setattr(newton, "CYCLE_PERIODS", ())
+    lo, hi = 1.39, 1.3918   # converges from lo, not from hi (the cycle of the difference Newton map lies between)
+    assert solve(np.array([lo])).converged[0]
+    assert not solve(np.array([hi])).converged[0]
+    for _ in range(60):
+        mid = 0.5 * (lo + hi)
+        lo, hi = (mid, hi) if solve(np.array([mid])).converged[0] else (lo, mid)
+    # just inside: some starts ride the cycle a while (20 iterations or more) and converge, some
+    # are thrown out (the basin's edge is not one point); those that converge must do so watched
+    x0 = lo - 10.0 ** -np.arange(8.0, 14.0, 0.5)
+    free = solve(x0)
+    rode = free.converged & (free.iterations >= 20)
+    assert rode.sum() >= 3
+    monkeypatch.setattr(newton, "CYCLE_PERIODS", periods)
+    watched = solve(x0)
+    assert watched.converged[rode].all() and np.array_equal(watched.iterations[rode], free.iterations[rode])
+    assert np.all(np.abs(watched.x[rode, 0]) < 1e-9)
+
+
 class ThreeCycle(Cubic):
     """A piecewise linear f without a root whose Newton map takes 0 to 1, 1 to 2 and 2 back to 0:
     on x < 0.5 f = x - 1, on 0.5 <= x < 1.5 f = x - 2, on x >= 1.5 f = x (each piece's own root lies
