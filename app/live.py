@@ -313,17 +313,28 @@ class LivePanel:
         gui._websock_interface.queue_message(_messages.RunJavascriptMessage(
             source=RELEASE_JS % (self.h_release._impl.uuid, RELEASE_WAIT_MS, RELEASE_WATCH_MS)))
 
+    _release_seen = 0  # the count of the latest release message taken (the page numbers them)
+    _release_lock = threading.Lock()
+
     def _released(self, event) -> None:
-        """The page's release message: 'slider-id value count'."""
+        """The page's release message: 'slider-id value count'.  viser runs callbacks on a pool of
+        threads, so two releases of one mouse up (the thumb's value, then the throttle's when it
+        differs) can get here in either order: one older than the latest taken is dropped, and the
+        check and the request are made under one lock, so the tab ends on the page's last word."""
         if getattr(event, "client", None) is None or self._on_release is None:
             return
         parts = str(self.h_release.value).split()
         by_id = {h._impl.uuid: k for k, h in self.sliders.items()}
         try:
-            key, value = by_id.get(parts[0]), float(parts[1])
+            key, value, count = by_id.get(parts[0]), float(parts[1]), int(parts[2])
         except (IndexError, ValueError):
             return
-        if key is not None:
+        if key is None:
+            return
+        with self._release_lock:
+            if count <= self._release_seen:
+                return
+            self._release_seen = count
             self._on_release(key, value)
 
     def set_controls(self, items: list[Control], on_change, on_release=None) -> None:

@@ -48,7 +48,8 @@ RELEASE_JS = """(function release(n) {
     }
   };
   Object.defineProperty(m, "sendMessage", {get: () => wrapped, set: (f) => { real = f; }, configurable: true});
-  const press = (e) => { const el = e.target && e.target.closest ? e.target.closest(".mantine-Slider-root") : null; down = el ? el.id : null; };
+  // a press ends the last release's watch: the new drag's first values are not releases
+  const press = (e) => { const el = e.target && e.target.closest ? e.target.closest(".mantine-Slider-root") : null; down = el ? el.id : null; watch = null; };
   const lift = () => {
     if (!down) return;
     const id = down, v = thumb(id);

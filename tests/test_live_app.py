@@ -360,10 +360,16 @@ def test_the_page_names_the_released_slider_and_its_last_value():
     panel.sliders = {"x_cg": Handle("s-1"), "mach": Handle("s-2")}
     panel._on_release = lambda k, v: got.append((k, v))
     event = type("E", (), {"client": object()})()
-    for text in ("s-2 0.43 1", "s-1 0.305 2", "unknown 1 3", "s-1 nan-ish 4", "", "s-1"):
+    for text in ("s-2 0.43 1", "s-1 0.305 2", "unknown 1 3", "s-1 nan-ish 4", "", "s-1", "s-1 0.31"):
         panel.h_release = Handle("r", text)
         panel._released(event)
     assert got == [("mach", 0.43), ("x_cg", 0.305)]
+    # one mouse up's two releases handled out of order (viser's callback threads): the older is
+    # dropped, so the tab ends on the later value the page named
+    for text in ("s-1 0.32 9", "s-1 0.315 8", "s-1 0.32 9"):
+        panel.h_release = Handle("r", text)
+        panel._released(event)
+    assert got[2:] == [("x_cg", 0.32)]
 
 
 def _free_port():
