@@ -32,7 +32,7 @@ from datetime import datetime, timezone
 import numpy as np
 
 from .aircraft import Aircraft, load_aircraft
-from .atmosphere import ATMOSPHERES, FlightCondition
+from .atmosphere import FlightCondition
 from .constraints import validate_names
 from .equations import SYSTEMS, UNITS
 from .errors import SpecError
@@ -42,12 +42,9 @@ from .section import Axis, Section
 from .stability import classify
 from .status import ATTAINABLE
 from .trim import TrimOptions, TrimProblem, empty_linearization, linearize
-from .units import display_value
-from .validity import check_grid_size, check_spans
+from .spec_checks import CONDITION_AXES, MAX_POINTS, validate_spec  # noqa: F401 (public here)
 from .warm import drag_options, linearise_points, solve_over, warm_fill, warm_section
 
-CONDITION_AXES = ("altitude", "mach")
-MAX_POINTS = 200_000
 
 
 @dataclass(frozen=True)
@@ -144,11 +141,6 @@ def spec_key(spec: SectionSpec, aircraft: Aircraft) -> str:
     return hashlib.sha256(blob.encode()).hexdigest()[:24]
 
 
-def _fmt(name: str, value: float) -> str:
-    v, unit = display_value(name, value)
-    return f"{v:g}{unit}"
-
-
 def resolve_aircraft(spec: SectionSpec, extra_dirs=(), *, loaded: Aircraft | None = None) -> Aircraft:
     """The aircraft of ``spec`` with its x_cg, rotor momentum, mass and configuration; ``loaded``:
     its data already loaded (``load_aircraft`` for the spec's aircraft, interpolation, choices)."""
@@ -166,54 +158,6 @@ def resolve_aircraft(spec: SectionSpec, extra_dirs=(), *, loaded: Aircraft | Non
 
         ac = configure(ac, config)
     return ac
-
-
-def validate_spec(spec: SectionSpec, aircraft: Aircraft) -> None:
-    """Raise SpecError with one line for the first fault found."""
-    if spec.system not in SYSTEMS:
-        raise SpecError(f"unknown system {spec.system!r}; known: {', '.join(SYSTEMS)}")
-    system = SYSTEMS[spec.system]
-    names = validate_names(system, spec.constraints)
-    if spec.atmosphere not in ATMOSPHERES:
-        raise SpecError(f"unknown atmosphere {spec.atmosphere!r}; known: {', '.join(ATMOSPHERES)}")
-    if not 1 <= len(spec.axes) <= 3:
-        raise SpecError(f"a section has 1 (line), 2 (section) or 3 (stack) axes, got {len(spec.axes)}")
-    seen = set()
-    for a in spec.axes:
-        if a.name not in names and a.name not in CONDITION_AXES:
-            allowed = ", ".join(list(names) + list(CONDITION_AXES))
-            raise SpecError(f"axis {a.name!r} is neither a maneuver parameter of the constraint set "
-                            f"({', '.join(names)}) nor a flight-condition parameter; allowed: {allowed}")
-        if a.name in seen:
-            raise SpecError(f"axis {a.name!r} appears twice")
-        seen.add(a.name)
-        if not (isinstance(a.count, int) and a.count >= 2):
-            raise SpecError(f"axis {a.name}: count must be an integer >= 2, got {a.count!r}")
-        if not (math.isfinite(a.start) and math.isfinite(a.stop)):
-            raise SpecError(f"axis {a.name}: start and stop must be finite")
-        if not a.start < a.stop:
-            word = "empty" if a.start == a.stop else "reversed"
-            raise SpecError(f"axis {a.name}: {word} range {_fmt(a.name, a.start)} .. {_fmt(a.name, a.stop)}")
-    npts = math.prod(a.count for a in spec.axes)
-    check_grid_size(spec.system, npts, MAX_POINTS)
-    fixed = spec.fixed_dict
-    for k, v in fixed.items():
-        if k not in names and k not in CONFIG_NAMES:
-            raise SpecError(f"fixed parameter {k!r} is not in the constraint set ({', '.join(names)})")
-        if k in seen:
-            raise SpecError(f"{k!r} is both an axis and fixed")
-        if not math.isfinite(v):
-            raise SpecError(f"fixed parameter {k} must be finite")
-    for k in names:
-        if k not in seen and k not in fixed and not (k == "V" and system.name == "full"):
-            raise SpecError(f"maneuver parameter {k!r} needs a fixed value or an axis")
-    # values outside the aircraft's data validity or physical bounds: one check for every entry point
-    spans = {a.name: (a.start, a.stop) for a in spec.axes}
-    for k, v in fixed.items():
-        spans.setdefault(k, (v, v))
-    spans.setdefault("mach", (spec.mach, spec.mach))
-    spans.setdefault("altitude", (spec.altitude, spec.altitude))
-    check_spans(aircraft, system.name, spans, spec.atmosphere)
 
 
 class Grid:
