@@ -48,6 +48,21 @@ def aircraft_copy(tmp_path):
     return make
 
 
+@pytest.fixture
+def model_calls(monkeypatch):
+    """A one-element list counting the model's evaluations (``Dynamics.f_and_load`` calls) from now on."""
+    from aeset.engine import equations
+
+    n = [0]
+    f = equations.Dynamics.f_and_load
+
+    def counted(self, *a, **k):
+        n[0] += 1
+        return f(self, *a, **k)
+    monkeypatch.setattr(equations.Dynamics, "f_and_load", counted)
+    return n
+
+
 @pytest.fixture(scope="session")
 def ab_section_30x24():
     """A small reduced f16-sl section (alpha -10..45 deg x beta -20..20 deg, Omega_V = 0), shared by

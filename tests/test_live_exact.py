@@ -18,15 +18,8 @@ SPEC = SectionSpec("f16-sl", "reduced", ("alpha", "beta", "omega_v"),
 
 
 @pytest.fixture
-def calls(monkeypatch):
-    n = [0]
-    f = equations.Dynamics.f_and_load
-
-    def counted(self, *a, **k):
-        n[0] += 1
-        return f(self, *a, **k)
-    monkeypatch.setattr(equations.Dynamics, "f_and_load", counted)
-    return n
+def calls(model_calls):
+    return model_calls
 
 
 def _at_once(self, idx, options):

@@ -5,7 +5,6 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from aeset.engine import equations
 from aeset.engine.compute import AxisSpec, Grid, SectionSpec, resolve_aircraft
 from aeset.engine.flood import coarse_points, solve_together
 from aeset.engine.lockstep import Lockstep
@@ -22,15 +21,8 @@ def grid():
 
 
 @pytest.fixture
-def calls(monkeypatch):
-    n = [0]
-    f = equations.Dynamics.f_and_load
-
-    def counted(self, *a, **k):
-        n[0] += 1
-        return f(self, *a, **k)
-    monkeypatch.setattr(equations.Dynamics, "f_and_load", counted)
-    return n
+def calls(model_calls):
+    return model_calls
 
 
 def test_start_and_multistart_together_equal_each_alone(grid, calls):
