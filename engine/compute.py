@@ -321,7 +321,7 @@ def _assemble(grid: Grid, st: State, ac: Aircraft, spec: SectionSpec, alternates
     lin = empty_linearization(P, n, m)
     att = np.flatnonzero(st.status == ATTAINABLE)
     x[att], u[att] = st.z[att, :n], st.z[att, n:]
-    linearise_points(grid, lin, att, x, u, point_analysis, drag)
+    linearise_points(grid, lin, att, x, u, point_analysis, drag, st.final_residual[:, :n] if drag else None)
     shape = grid.shape
     data = {
         "x": x.reshape(shape + (n,)), "u": u.reshape(shape + (m,)),

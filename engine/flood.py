@@ -25,6 +25,8 @@ def fields(b):
            "residual_norm": b.residual_norm, "converged": b.converged}
     if b.jacobian_inverse is not None:
         out["jacobian_inverse"] = b.jacobian_inverse
+    if b.final_residual is not None:
+        out["final_residual"] = b.final_residual
     return out
 
 
@@ -38,6 +40,8 @@ class State:
         self.converged = np.zeros(P, dtype=bool)
         self.attempted = np.zeros(P, dtype=bool)
         self.jacobian_inverse = None  # (P, k, k) Newton's last inverse Jacobians, when kept (a warm start's)
+        # (P, k) the residual Newton's last evaluation gave at z (NaN: none): a drag step's A reuses its f
+        self.final_residual = np.full((P, k), np.nan)
 
     def keep_jacobians(self) -> None:
         self.jacobian_inverse = np.full(self.z.shape + (self.z.shape[1],), np.nan)
@@ -52,6 +56,7 @@ class State:
             getattr(self, k)[i] = r[k][keep]
         if self.jacobian_inverse is not None and "jacobian_inverse" in r:
             self.jacobian_inverse[i] = r["jacobian_inverse"][keep]
+        self.final_residual[i] = r["final_residual"][keep] if "final_residual" in r else np.nan
         self.iterations[idx] += r["iterations"].astype(np.int16)
 
 

@@ -67,16 +67,22 @@ def linearize(problem: "TrimProblem", x: np.ndarray, u: np.ndarray, *, rel_step:
 # step's A serves its classes only (the exact step takes the central one).  On bench/live.py's two
 # sweeps: model rows a step 10,310 -> 8,774 (Mach), 11,339 -> 9,827 (x_cg), the labels against cold
 # the same (100 %, 99.981 %); drag steps of the f18-harv, f14, f16 and jsbsim:A4: every class that
-# of the central A, the columns within 1.1e-8 of it
+# of the central A, the columns within 1.1e-8 of it.  Their base row f(x, u) is the one Newton's
+# final residual evaluated at the stored point (``state_matrix``'s ``f0``): 7 rows a point, not 8
+# (model rows a step 8,774 -> 8,006 and 9,827 -> 9,071, the same A bit for bit)
 DRAG_FORWARD = ("p", "q", "r")
 
 
-def state_matrix(problem, x: np.ndarray, u: np.ndarray, forward: tuple[str, ...] = ()) -> np.ndarray:
+def state_matrix(problem, x: np.ndarray, u: np.ndarray, forward: tuple[str, ...] = (),
+                 f0: np.ndarray | None = None) -> np.ndarray:
     """A = f_x (E, n, n) by central differences over the states only (2 n rows a point), with the
     steps of ``trim.linearize``, so that it is the stored A exactly: on a table breakpoint both are
     the mean of the one-sided Jacobians, and a trial there is classified as the grid points are.
     ``forward``: states whose columns are forward differences instead, from the point's own row and
-    one row each (a drag step's rates, ``DRAG_FORWARD``), with the step sqrt(eps) max(|x_j|, range_j)."""
+    one row each (a drag step's rates, ``DRAG_FORWARD``), with the step sqrt(eps) max(|x_j|, range_j).
+    ``f0`` (E, n): f(x, u) of the points, as Newton's final residual evaluated it at exactly these x, u
+    (``newton.Newton.result``'s ``final_residual``): the forward columns' base row is then not
+    evaluated again (the evaluation is row by row, so the same row bit for bit)."""
     E, n = x.shape
     states = problem.system.states
     fw = [j for j in range(n) if states[j] in forward]
@@ -84,19 +90,21 @@ def state_matrix(problem, x: np.ndarray, u: np.ndarray, forward: tuple[str, ...]
     scale = np.maximum(np.abs(x), problem.range[..., :n])  # over conditions: per point
     h = np.finfo(float).eps ** (1.0 / 3.0) * scale[:, ce]
     hf = np.finfo(float).eps ** 0.5 * scale[:, fw]
-    c, f0 = len(ce), (1 if fw else 0)  # the rows of a point: +h (central), -h (central), itself, +h (forward)
-    B = 2 * c + f0 + len(fw)
+    given = fw and f0 is not None
+    c, own = len(ce), (1 if fw and not given else 0)  # a point's rows: +h, -h (central), itself, +h (forward)
+    B = 2 * c + own + len(fw)
     xx = np.repeat(x[:, None, :], B, axis=1)
     xx[:, np.arange(c), ce] += h
     xx[:, c + np.arange(c), ce] -= h
-    xx[:, 2 * c + f0 + np.arange(len(fw)), fw] += hf
+    xx[:, 2 * c + own + np.arange(len(fw)), fw] += hf
     uu = np.repeat(u[:, None, :], B, axis=1)
     dyn = problem.at(np.repeat(np.arange(E), B)).dyn  # each row in its point's condition
     F = dyn.f(xx.reshape(-1, n), uu.reshape(E * B, -1)).reshape(E, B, n)
     A = np.empty((E, n, n))
     A[:, :, ce] = ((F[:, :c, :] - F[:, c:2 * c, :]) / (2.0 * h[:, :, None])).transpose(0, 2, 1)
     if fw:
-        A[:, :, fw] = ((F[:, 2 * c + 1:, :] - F[:, 2 * c:2 * c + 1, :]) / hf[:, :, None]).transpose(0, 2, 1)
+        base = f0[:, None, :] if given else F[:, 2 * c:2 * c + 1, :]
+        A[:, :, fw] = ((F[:, 2 * c + own:, :] - base) / hf[:, :, None]).transpose(0, 2, 1)
     return A
 
 
@@ -109,7 +117,8 @@ def empty_linearization(N: int, n: int, m: int) -> dict[str, np.ndarray]:
 
 
 def fill_linearization(out: dict, idx: np.ndarray, problem: "TrimProblem", x: np.ndarray, u: np.ndarray,
-                       *, point_analysis: bool = True, modes: bool = True, drag: bool = False) -> None:
+                       *, point_analysis: bool = True, modes: bool = True, drag: bool = False,
+                       f0: np.ndarray | None = None) -> None:
     """Linearise the equilibria (x, u) and write A, B, eigen-decomposition, class and the
     breakpoint flag into rows idx of ``out`` (from ``empty_linearization``).  Without
     ``point_analysis`` only A (``state_matrix``: the same central differences over the states
@@ -118,9 +127,10 @@ def fill_linearization(out: dict, idx: np.ndarray, problem: "TrimProblem", x: np
     rest when read): B, the eigenvectors, mode names, participation, levels and breakpoint flag
     stay unset.  Without
     ``modes`` the mode names, participation factors and levels stay unset (a ``TrimBatch``
-    keeps none of them).  ``drag``: a drag step's A (``DRAG_FORWARD``)."""
+    keeps none of them).  ``drag``: a drag step's A (``DRAG_FORWARD``), ``f0`` its points' f(x, u)
+    from their final residuals (``state_matrix``)."""
     if not point_analysis:   # the class certified where it can be (engine/inertia.py), else eigvals
-        A = state_matrix(problem, x, u, DRAG_FORWARD if drag else ())
+        A = state_matrix(problem, x, u, DRAG_FORWARD if drag else (), f0 if drag else None)
         out["A"][idx], (out["stability"][idx], out["eigenvalues"][idx], _) = A, classes(A)
         return
     A, B, Ap, Am = linearize(problem, x, u, sides=True)

@@ -69,6 +69,7 @@ class Newton:
         self.hits = np.zeros((N, len(CYCLE_PERIODS)), dtype=np.int8)  # steps in a row that repeated a period
         self.apart = np.full((N, len(CYCLE_PERIODS)), np.inf)  # each period's last repeat distance (of a hit)
         self.last = np.full((N, k), np.nan)
+        self.final_residual = np.full((N, k), np.nan)  # each point's residual at its last iterate (``settle``)
         self.left = []   # points stopped since the last ``due()``
         self.is_conv = np.zeros(N, dtype=bool)
         self.closed = False
@@ -184,6 +185,7 @@ class Newton:
         residual_norm = self.residual_norm
         lower, upper, rng = self.problem.lower, self.problem.upper, self.problem.range
         residual_norm[rows] = row_max(np.abs(F)) if rows.size else 0.0
+        self.final_residual[rows] = F
         conv = rows[self.is_conv[rows]]
         if conv.size:
             rn = residual_norm[conv]
@@ -200,11 +202,14 @@ class Newton:
                            self.limit_side, self.limit_value)
 
     def result(self, rows=None) -> dict:
-        """``newton``'s dict, of the points rows (None: all)."""
+        """``newton``'s dict, of the points rows (None: all).  ``final_residual`` (N, k): the residual
+        [f; g - y] at the iterate each point ended on (z as it is now), as ``settle`` got it: its f is
+        a drag step's base row of the state matrix (``linearise.state_matrix``'s ``f0``)."""
         rn = self.residual_norm
         converged = self.is_conv & np.isfinite(rn) & (rn <= self.options.residual_tol)
         out = dict(status=self.status, limit=self.limit, limit_side=self.limit_side, limit_value=self.limit_value,
-                   iterations=self.iterations, residual_norm=rn, converged=converged)
+                   iterations=self.iterations, residual_norm=rn, converged=converged,
+                   final_residual=self.final_residual)
         return out if rows is None else {k: v[rows] for k, v in out.items()}
 
 

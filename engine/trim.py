@@ -96,6 +96,7 @@ class TrimBatch:
     nonsmooth: np.ndarray
     problem: "TrimProblem | None" = None  # what was solved: dynamics for the point analyses
     jacobian_inverse: np.ndarray | None = None  # (N, k, k) the last inverse Jacobians, when kept (engine/reuse.py)
+    final_residual: np.ndarray | None = None  # (N, k) the residual at x, u as Newton's last evaluation gave it
 
     @property
     def attainable(self) -> np.ndarray:
@@ -373,7 +374,7 @@ class TrimProblem:
         return TrimBatch(self.system, self.constraint_names, y, x, u, r["status"], r["limit"], r["limit_side"],
                          r["limit_value"], r["iterations"], r["residual_norm"], lin["A"], lin["B"],
                          lin["eigenvalues"], lin["eigenvectors"], lin["stability"], r["converged"], lin["nonsmooth"],
-                         problem=self, jacobian_inverse=jac.H)
+                         problem=self, jacobian_inverse=jac.H, final_residual=r["final_residual"])
 
 
 def glide_note(aircraft) -> str:

@@ -212,20 +212,26 @@ def point_analysis_data(sec, spec, aircraft) -> dict:
 
 
 def linearise_points(grid, lin: dict, att: np.ndarray, x: np.ndarray, u: np.ndarray, point_analysis: bool,
-                     drag: bool = False) -> None:
+                     drag: bool = False, f0: np.ndarray | None = None) -> None:
     """``fill_linearization`` of the grid points ``att`` (flat; x, u (P, n), (P, m)) into ``lin``:
     per flight condition, or (a warm start's grid without ``point_analysis``: a drag step, A,
     eigenvalues and classes only) in one batch over all of them, as ``solve_over`` solves them.
-    ``drag``: a drag step (its A with the rates' columns by forward differences, ``linearise.DRAG_FORWARD``)."""
+    ``drag``: a drag step (its A with the rates' columns by forward differences, ``linearise.DRAG_FORWARD``);
+    ``f0`` (P, n): f(x, u) from the points' final residuals, the forward differences' base rows
+    (``linearise.state_matrix``; not used unless every point of ``att`` has a finite one)."""
     from .linearise import fill_linearization
 
+    if f0 is not None and not rows_finite(f0[att]).all():
+        f0 = None
     groups = np.unique(grid.group[att])
     if groups.size > 1 and grid.warm and not point_analysis:
-        fill_linearization(lin, att, problem_over(grid, att), x[att], u[att], point_analysis=False, drag=drag)
+        fill_linearization(lin, att, problem_over(grid, att), x[att], u[att], point_analysis=False, drag=drag,
+                           f0=None if f0 is None else f0[att])
         return
     for g in groups:
         i = att[grid.group[att] == g]
-        fill_linearization(lin, i, grid.problems[g], x[i], u[i], point_analysis=point_analysis, drag=drag)
+        fill_linearization(lin, i, grid.problems[g], x[i], u[i], point_analysis=point_analysis, drag=drag,
+                           f0=None if f0 is None else f0[i])
 
 
 def _keep_reasons(grid, st, warm, idx: np.ndarray) -> None:

@@ -64,10 +64,12 @@ def test_a_drag_step_takes_eight_rows_a_point_and_gives_the_classes_of_the_centr
     att = np.flatnonzero(step.attainable.ravel())
     assert att.size > 100
     # the state matrix's call (Dynamics.f is only called by it in a drag step): 2 x 2 central rows
-    # (alpha, beta), the point's own and 3 forward ones (p, q, r), instead of 2 x 5
-    assert rows == [8 * att.size], (rows, att.size)
+    # (alpha, beta) and 3 forward ones (p, q, r), instead of 2 x 5; the point's own row is Newton's
+    # final residual's (below: the same A as with it evaluated again)
+    assert rows == [7 * att.size], (rows, att.size)
     prob = Grid(spec, resolve_aircraft(spec)).problems[0]
     x, u = step["x"].reshape(-1, 5)[att], step["u"].reshape(-1, 3)[att]
+    np.testing.assert_array_equal(step["A"].reshape(-1, 5, 5)[att], state_matrix(prob, x, u, DRAG_FORWARD))
     central = state_matrix(prob, x, u)
     np.testing.assert_array_equal(step["stability"].ravel()[att], classify(np.linalg.eigvals(central)))
     # the exact step (multi-start) keeps the central A of a cold compute
@@ -75,3 +77,28 @@ def test_a_drag_step_takes_eight_rows_a_point_and_gives_the_classes_of_the_centr
     ea = np.flatnonzero(exact.attainable.ravel())
     np.testing.assert_array_equal(exact["A"].reshape(-1, 5, 5)[ea],
                                   state_matrix(prob, exact["x"].reshape(-1, 5)[ea], exact["u"].reshape(-1, 3)[ea]))
+
+
+def test_newtons_final_residual_is_the_residual_at_the_stored_point_bit_for_bit():
+    # a drag step's forward columns take their base row f(x, u) from it (state_matrix's f0): it must
+    # be the evaluation at the final iterate, not at the one before (a converged point's last step
+    # is tiny but not zero: the A would be off by (f(z) - f(z_prev)) / h)
+    g = Grid(BASE, resolve_aircraft(BASE))
+    prob = g.problems[0]
+    idx = np.arange(0, g.P, 7)
+    batch = prob.solve(g.y[idx], None, prob_options(), linearize_result=False)
+    z = np.concatenate([batch.x, batch.u], axis=1)
+    done = np.flatnonzero(np.isfinite(batch.residual_norm))
+    assert batch.converged.sum() > 20 and batch.iterations[batch.converged].min() >= 2
+    np.testing.assert_array_equal(batch.final_residual[done], prob.residual(z[done], g.y[idx][done]))
+    np.testing.assert_array_equal(batch.residual_norm[done], np.abs(batch.final_residual[done]).max(axis=1))
+    conv = np.flatnonzero(batch.converged)
+    x, u = batch.x[conv], batch.u[conv]
+    np.testing.assert_array_equal(state_matrix(prob, x, u, DRAG_FORWARD, batch.final_residual[conv, :5]),
+                                  state_matrix(prob, x, u, DRAG_FORWARD))
+
+
+def prob_options():
+    from aeset.engine.trim import TrimOptions
+
+    return TrimOptions().for_start()
