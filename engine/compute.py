@@ -43,7 +43,8 @@ from .stability import classify
 from .status import ATTAINABLE
 from .trim import TrimOptions, TrimProblem, empty_linearization, linearize
 from .spec_checks import CONDITION_AXES, MAX_POINTS, validate_spec  # noqa: F401 (public here)
-from .warm import drag_options, linearise_points, solve_over, warm_fill, warm_section
+from .rowops import row_max
+from .warm import DEFER_FAILED_RESIDUALS, drag_options, linearise_points, solve_over, warm_fill, warm_section
 
 
 
@@ -211,6 +212,8 @@ class Grid:
         self.warm = warm
         self.overlap = None  # background solves (flood.Overlap), once started
         self.cancel = None  # compute's cancel: the overlapped solves check it each round
+        # False (a drag step): failed points' final residuals are left to _assemble (newton's failed_residuals)
+        self.failed_residuals = True
 
     def solve(self, idx: np.ndarray, z0: np.ndarray | None, options: TrimOptions, jacobian_inverse=None):
         """Trim grid points idx from seeds z0 (or default guesses), stepping with the inverse
@@ -226,7 +229,7 @@ class Grid:
             seeds = None if z0 is None else z0[sel]
             b = prob.solve(self.y[idx[sel]], seeds, options, linearize_result=False,
                            jacobian_inverse=None if jacobian_inverse is None else jacobian_inverse[sel],
-                           record_jacobian=self.warm)
+                           record_jacobian=self.warm, failed_residuals=self.failed_residuals)
             if out is None:
                 out = {k: np.empty((idx.size,) + v.shape[1:], v.dtype) for k, v in fields(b).items()}
             for k, v in fields(b).items():
@@ -271,6 +274,7 @@ def compute(spec: SectionSpec, *, aircraft: Aircraft | None = None, extra_dirs=(
     validate_spec(spec, ac)
     grid = Grid(spec, ac, warm=warm_start is not None)
     grid.cancel = cancel
+    grid.failed_residuals = warm_start is None or multistart or not DEFER_FAILED_RESIDUALS
     st = State(grid.P, grid.k)
     prog = Progress(progress, cancel, grid.P)
     options = spec.options if warm_start is None or multistart else drag_options(spec.options)
@@ -321,7 +325,11 @@ def _assemble(grid: Grid, st: State, ac: Aircraft, spec: SectionSpec, alternates
     lin = empty_linearization(P, n, m)
     att = np.flatnonzero(st.status == ATTAINABLE)
     x[att], u[att] = st.z[att, :n], st.z[att, n:]
-    linearise_points(grid, lin, att, x, u, point_analysis, drag, st.final_residual[:, :n] if drag else None)
+    due = np.flatnonzero(st.deferred)  # failed points whose final residual Newton left (a drag step)
+    R = linearise_points(grid, lin, att, x, u, point_analysis, drag, st.final_residual[:, :n] if drag else None,
+                         (due, st.z[due]))
+    if due.size:
+        st.residual_norm[due] = row_max(np.abs(R))  # as Newton.settle takes it
     shape = grid.shape
     data = {
         "x": x.reshape(shape + (n,)), "u": u.reshape(shape + (m,)),

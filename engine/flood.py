@@ -27,6 +27,8 @@ def fields(b):
         out["jacobian_inverse"] = b.jacobian_inverse
     if b.final_residual is not None:
         out["final_residual"] = b.final_residual
+    if b.residual_deferred is not None:
+        out["residual_deferred"] = b.residual_deferred
     return out
 
 
@@ -42,6 +44,7 @@ class State:
         self.jacobian_inverse = None  # (P, k, k) Newton's last inverse Jacobians, when kept (a warm start's)
         # (P, k) the residual Newton's last evaluation gave at z (NaN: none): a drag step's A reuses its f
         self.final_residual = np.full((P, k), np.nan)
+        self.deferred = np.zeros(P, dtype=bool)  # residual_norm still to evaluate at z (newton's failed_residuals)
 
     def keep_jacobians(self) -> None:
         self.jacobian_inverse = np.full(self.z.shape + (self.z.shape[1],), np.nan)
@@ -57,6 +60,7 @@ class State:
         if self.jacobian_inverse is not None and "jacobian_inverse" in r:
             self.jacobian_inverse[i] = r["jacobian_inverse"][keep]
         self.final_residual[i] = r["final_residual"][keep] if "final_residual" in r else np.nan
+        self.deferred[i] = r["residual_deferred"][keep] if "residual_deferred" in r else False
         self.iterations[idx] += r["iterations"].astype(np.int16)
 
 

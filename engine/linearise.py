@@ -74,7 +74,7 @@ DRAG_FORWARD = ("p", "q", "r")
 
 
 def state_matrix(problem, x: np.ndarray, u: np.ndarray, forward: tuple[str, ...] = (),
-                 f0: np.ndarray | None = None) -> np.ndarray:
+                 f0: np.ndarray | None = None, extra=None):
     """A = f_x (E, n, n) by central differences over the states only (2 n rows a point), with the
     steps of ``trim.linearize``, so that it is the stored A exactly: on a table breakpoint both are
     the mean of the one-sided Jacobians, and a trial there is classified as the grid points are.
@@ -82,7 +82,9 @@ def state_matrix(problem, x: np.ndarray, u: np.ndarray, forward: tuple[str, ...]
     one row each (a drag step's rates, ``DRAG_FORWARD``), with the step sqrt(eps) max(|x_j|, range_j).
     ``f0`` (E, n): f(x, u) of the points, as Newton's final residual evaluated it at exactly these x, u
     (``newton.Newton.result``'s ``final_residual``): the forward columns' base row is then not
-    evaluated again (the evaluation is row by row, so the same row bit for bit)."""
+    evaluated again (the evaluation is row by row, so the same row bit for bit).  ``extra`` (z_e, y_e)
+    (a problem of one flight condition): points whose residual (R, k) the same model call evaluates
+    too, returned with A (a drag step's failed points, ``newton``'s failed_residuals)."""
     E, n = x.shape
     states = problem.system.states
     fw = [j for j in range(n) if states[j] in forward]
@@ -98,14 +100,23 @@ def state_matrix(problem, x: np.ndarray, u: np.ndarray, forward: tuple[str, ...]
     xx[:, c + np.arange(c), ce] -= h
     xx[:, 2 * c + own + np.arange(len(fw)), fw] += hf
     uu = np.repeat(u[:, None, :], B, axis=1)
-    dyn = problem.at(np.repeat(np.arange(E), B)).dyn  # each row in its point's condition
-    F = dyn.f(xx.reshape(-1, n), uu.reshape(E * B, -1)).reshape(E, B, n)
+    if extra is None:
+        dyn = problem.at(np.repeat(np.arange(E), B)).dyn  # each row in its point's condition
+        F = dyn.f(xx.reshape(-1, n), uu.reshape(E * B, -1)).reshape(E, B, n)
+    else:
+        if problem.points is not None:
+            raise ValueError("extra rows need a problem of one flight condition")
+        z_e, y_e = extra
+        xdot, load = problem.dyn.f_and_load(np.concatenate([xx.reshape(-1, n), z_e[:, :n]]),
+                                            np.concatenate([uu.reshape(E * B, -1), z_e[:, n:]]))
+        F = xdot[:E * B].reshape(E, B, n)
+        extra = problem.residual_from(z_e, y_e, xdot[E * B:], tuple(v[E * B:] for v in load))
     A = np.empty((E, n, n))
     A[:, :, ce] = ((F[:, :c, :] - F[:, c:2 * c, :]) / (2.0 * h[:, :, None])).transpose(0, 2, 1)
     if fw:
         base = f0[:, None, :] if given else F[:, 2 * c:2 * c + 1, :]
         A[:, :, fw] = ((F[:, 2 * c + own:, :] - base) / hf[:, :, None]).transpose(0, 2, 1)
-    return A
+    return A if extra is None else (A, extra)
 
 
 def empty_linearization(N: int, n: int, m: int) -> dict[str, np.ndarray]:
@@ -118,7 +129,7 @@ def empty_linearization(N: int, n: int, m: int) -> dict[str, np.ndarray]:
 
 def fill_linearization(out: dict, idx: np.ndarray, problem: "TrimProblem", x: np.ndarray, u: np.ndarray,
                        *, point_analysis: bool = True, modes: bool = True, drag: bool = False,
-                       f0: np.ndarray | None = None) -> None:
+                       f0: np.ndarray | None = None, extra=None):
     """Linearise the equilibria (x, u) and write A, B, eigen-decomposition, class and the
     breakpoint flag into rows idx of ``out`` (from ``empty_linearization``).  Without
     ``point_analysis`` only A (``state_matrix``: the same central differences over the states
@@ -128,11 +139,13 @@ def fill_linearization(out: dict, idx: np.ndarray, problem: "TrimProblem", x: np
     stay unset.  Without
     ``modes`` the mode names, participation factors and levels stay unset (a ``TrimBatch``
     keeps none of them).  ``drag``: a drag step's A (``DRAG_FORWARD``), ``f0`` its points' f(x, u)
-    from their final residuals (``state_matrix``)."""
+    from their final residuals (``state_matrix``), ``extra`` (z_e, y_e): points whose residuals (R, k)
+    its model call evaluates too and this returns (``state_matrix``; without point_analysis only)."""
     if not point_analysis:   # the class certified where it can be (engine/inertia.py), else eigvals
-        A = state_matrix(problem, x, u, DRAG_FORWARD if drag else (), f0 if drag else None)
+        A = state_matrix(problem, x, u, DRAG_FORWARD if drag else (), f0 if drag else None, extra)
+        A, R = (A, None) if extra is None else A
         out["A"][idx], (out["stability"][idx], out["eigenvalues"][idx], _) = A, classes(A)
-        return
+        return R
     A, B, Ap, Am = linearize(problem, x, u, sides=True)
     w, v = np.linalg.eig(A)
     out["A"][idx], out["B"][idx], out["eigenvalues"][idx], out["eigenvectors"][idx] = A, B, w, v

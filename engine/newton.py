@@ -25,16 +25,23 @@ CYCLE_ROUNDING = 1e-13  # repeat distances (in ranges) that differ by less are e
 CYCLE_FROM = 4  # fresh steps in a row before a point is watched (its period's iterates must be fresh ones)
 
 
-def newton(problem, y: np.ndarray, z: np.ndarray, options, jac=None) -> dict:
+def newton(problem, y: np.ndarray, z: np.ndarray, options, jac=None, failed_residuals: bool = True) -> dict:
     """Iterate every row of z (N, k) towards f = 0, g = y; z is updated in place.  Returns the
     status arrays (status, limit, limit_side, limit_value, iterations, residual_norm, converged).
-    ``jac``: the per-point kept inverse Jacobians (``engine/reuse.Jacobians``); None: plain Newton."""
+    ``jac``: the per-point kept inverse Jacobians (``engine/reuse.Jacobians``); None: plain Newton.
+    ``failed_residuals`` False: the final residual is evaluated only at the points that stopped
+    converged; the others (their status is set already) are ``residual_deferred`` with a NaN
+    residual_norm, which the caller evaluates later at their z (a drag step, with its state matrix:
+    a flood wave whose points all fail then takes no model call for its final residuals)."""
     it = Newton(problem, y, z, options, jac)
     while it.iterating:
         with np.errstate(all="ignore"):  # a wild iterate is caught in step, not warned about
             F, J = it.jac.evaluate(problem.at(it.active), it.active, *it.request(), options.fd_step)
         it.step(F, J)
     rows = it.due()
+    if not failed_residuals:
+        it.deferred[rows[~it.is_conv[rows]]] = True
+        rows = rows[it.is_conv[rows]]
     with np.errstate(all="ignore"):
         F = problem.at(rows, bounds=False).residual(z[rows], y[rows]) if rows.size else np.zeros((0, z.shape[1]))
     it.settle(rows, F)
@@ -72,6 +79,7 @@ class Newton:
         self.final_residual = np.full((N, k), np.nan)  # each point's residual at its last iterate (``settle``)
         self.left = []   # points stopped since the last ``due()``
         self.is_conv = np.zeros(N, dtype=bool)
+        self.deferred = np.zeros(N, dtype=bool)  # final residual left to the caller (``newton``'s failed_residuals)
         self.closed = False
         self.count = 0   # iterations taken
 
@@ -209,7 +217,7 @@ class Newton:
         converged = self.is_conv & np.isfinite(rn) & (rn <= self.options.residual_tol)
         out = dict(status=self.status, limit=self.limit, limit_side=self.limit_side, limit_value=self.limit_value,
                    iterations=self.iterations, residual_norm=rn, converged=converged,
-                   final_residual=self.final_residual)
+                   final_residual=self.final_residual, residual_deferred=self.deferred)
         return out if rows is None else {k: v[rows] for k, v in out.items()}
 
 

@@ -97,6 +97,7 @@ class TrimBatch:
     problem: "TrimProblem | None" = None  # what was solved: dynamics for the point analyses
     jacobian_inverse: np.ndarray | None = None  # (N, k, k) the last inverse Jacobians, when kept (engine/reuse.py)
     final_residual: np.ndarray | None = None  # (N, k) the residual at x, u as Newton's last evaluation gave it
+    residual_deferred: np.ndarray | None = None  # (N,) residual_norm left NaN, to evaluate (solve's failed_residuals)
 
     @property
     def attainable(self) -> np.ndarray:
@@ -275,11 +276,14 @@ class TrimProblem:
     def residual(self, z: np.ndarray, y: np.ndarray, blocks=None) -> np.ndarray:
         """[f(x, u); g(x, u) - y], (N, n + m).  ``blocks``: see ``Dynamics.f_and_load``."""
         n = self.system.n
-        x, u = z[:, :n], z[:, n:]
-        xdot, load = self.dyn.f_and_load(x, u, blocks)
-        g = [constraint_residual(self.system, self.constraint_names, x, load, y)]
+        return self.residual_from(z, y, *self.dyn.f_and_load(z[:, :n], z[:, n:], blocks))
+
+    def residual_from(self, z: np.ndarray, y: np.ndarray, xdot: np.ndarray, load) -> np.ndarray:
+        """``residual`` of rows z from their f_and_load (``linearise.state_matrix``'s extra rows)."""
+        n = self.system.n
+        g = [constraint_residual(self.system, self.constraint_names, z[:, :n], load, y)]
         if self.glide:
-            g.append(u[:, 3:4])   # throttle = 0
+            g.append(z[:, n + 3:n + 4])   # throttle = 0
         return np.concatenate([xdot] + g, axis=1)
 
     def residual_jacobian(self, z: np.ndarray, y: np.ndarray, fd_step: float, extra=None):
@@ -346,7 +350,7 @@ class TrimProblem:
     # -- Newton ----------------------------------------------------------------------
     def solve(self, y: np.ndarray, z0: np.ndarray | None = None, options: TrimOptions = TrimOptions(),
               *, linearize_result: bool = True, jacobian_inverse: np.ndarray | None = None,
-              record_jacobian: bool = False) -> TrimBatch:
+              record_jacobian: bool = False, failed_residuals: bool = True) -> TrimBatch:
         """Trim every row of y (N, k) from the guesses z0 (N, n + m); never raises on divergence.
         ``jacobian_inverse`` (N, k, k): inverse Jacobians to step with while they contract (seeds
         from a nearby solution, with the inverses found there; NaN rows: none), see
@@ -365,7 +369,7 @@ class TrimProblem:
         if z.shape != (N, k):
             raise SpecError(f"guess has shape {z.shape}, expected {(N, k)}")
         jac = Jacobians(N, k, jacobian_inverse, record_jacobian)
-        r = newton(self, y, z, options, jac)
+        r = newton(self, y, z, options, jac, failed_residuals)
         x, u = z[:, :n].copy(), z[:, n:].copy()
         lin = empty_linearization(N, n, m)
         att = np.flatnonzero(r["status"] == ATTAINABLE)
@@ -374,7 +378,8 @@ class TrimProblem:
         return TrimBatch(self.system, self.constraint_names, y, x, u, r["status"], r["limit"], r["limit_side"],
                          r["limit_value"], r["iterations"], r["residual_norm"], lin["A"], lin["B"],
                          lin["eigenvalues"], lin["eigenvectors"], lin["stability"], r["converged"], lin["nonsmooth"],
-                         problem=self, jacobian_inverse=jac.H, final_residual=r["final_residual"])
+                         problem=self, jacobian_inverse=jac.H, final_residual=r["final_residual"],
+                         residual_deferred=r["residual_deferred"])
 
 
 def glide_note(aircraft) -> str:

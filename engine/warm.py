@@ -61,6 +61,11 @@ DRAG_ITERATIONS = 12
 # seeds of points that lost their equilibrium ran 6 or 8 before they stopped, and the step's flood
 # waited for them (x_cg sweep: 12.1 -> 11.3 model calls a step, the same labels)
 SEED_ITERATIONS = 4
+# a drag step's solves evaluate the final residual only at points that stopped converged; the
+# failed ones' (their residual_norm) ride in the state matrix's model call (``compute._assemble``):
+# a flood wave whose points all fail, most x_cg steps of bench/live.py, then takes one model call
+# less.  Every array of the step the same bit for bit (``tests/test_live.py``)
+DEFER_FAILED_RESIDUALS = True
 
 
 def drag_options(options):
@@ -114,7 +119,7 @@ def solve_over(grid, idx: np.ndarray, z0, options, jacobian_inverse=None) -> dic
     from .flood import fields
 
     return fields(problem_over(grid, idx).solve(grid.y[idx], z0, options, linearize_result=False, jacobian_inverse=jacobian_inverse,
-                             record_jacobian=grid.warm))
+                             record_jacobian=grid.warm, failed_residuals=grid.failed_residuals))
 
 
 def warm_fill(grid, st, warm, options, progress, alternates: list, flood, multistart_points,
@@ -212,17 +217,30 @@ def point_analysis_data(sec, spec, aircraft) -> dict:
 
 
 def linearise_points(grid, lin: dict, att: np.ndarray, x: np.ndarray, u: np.ndarray, point_analysis: bool,
-                     drag: bool = False, f0: np.ndarray | None = None) -> None:
+                     drag: bool = False, f0: np.ndarray | None = None, due=None):
     """``fill_linearization`` of the grid points ``att`` (flat; x, u (P, n), (P, m)) into ``lin``:
     per flight condition, or (a warm start's grid without ``point_analysis``: a drag step, A,
     eigenvalues and classes only) in one batch over all of them, as ``solve_over`` solves them.
     ``drag``: a drag step (its A with the rates' columns by forward differences, ``linearise.DRAG_FORWARD``);
     ``f0`` (P, n): f(x, u) from the points' final residuals, the forward differences' base rows
-    (``linearise.state_matrix``; not used unless every point of ``att`` has a finite one)."""
+    (``linearise.state_matrix``; not used unless every point of ``att`` has a finite one).  ``due``
+    (flat indices, z (R, k)): points whose residuals (R, k) are returned, evaluated in the state
+    matrix's model call when all are of one flight condition (a drag step's failed points, whose
+    Newton left them out: ``newton``'s failed_residuals), else in one call of their own."""
     from .linearise import fill_linearization
 
     if f0 is not None and not rows_finite(f0[att]).all():
         f0 = None
+    if due is not None and due[0].size:
+        pts, z = due
+        both = np.unique(grid.group[np.concatenate([att, pts])])
+        if both.size > 1 or point_analysis or att.size == 0:  # their own call
+            linearise_points(grid, lin, att, x, u, point_analysis, drag, f0)
+            prob = grid.problems[both[0]] if both.size == 1 else problem_over(grid, pts)
+            return prob.residual(z, grid.y[pts])
+        g = both[0]
+        return fill_linearization(lin, att, grid.problems[g], x[att], u[att], point_analysis=False, drag=drag,
+                                  f0=None if f0 is None else f0[att], extra=(z, grid.y[pts]))
     groups = np.unique(grid.group[att])
     if groups.size > 1 and grid.warm and not point_analysis:
         fill_linearization(lin, att, problem_over(grid, att), x[att], u[att], point_analysis=False, drag=drag,

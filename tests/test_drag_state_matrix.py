@@ -46,7 +46,11 @@ def test_forward_rate_columns_are_the_central_ones_to_1e_7_and_the_rest_identica
     assert _column_error(mixed, fine)[:, :, rates].max() < 1e-6
 
 
-def test_a_drag_step_takes_eight_rows_a_point_and_gives_the_classes_of_the_central_a():
+def test_a_drag_step_takes_seven_rows_a_point_and_gives_the_classes_of_the_central_a(monkeypatch):
+    from aeset.engine import compute as compute_module
+
+    # failed points' residuals in the same call (test below) left out here: Dynamics.f is the A's alone
+    monkeypatch.setattr(compute_module, "DEFER_FAILED_RESIDUALS", False)
     prev = compute(BASE, boundaries=False)
     spec = replace(BASE, x_cg=0.31)
     rows = []
@@ -102,3 +106,39 @@ def prob_options():
     from aeset.engine.trim import TrimOptions
 
     return TrimOptions().for_start()
+
+
+def test_a_drag_steps_failed_residuals_ride_in_the_state_matrix_call_with_the_same_results(monkeypatch):
+    # warm.DEFER_FAILED_RESIDUALS: Newton leaves the final residuals of a drag step's failed points to
+    # compute._assemble, which evaluates them in the state matrix's model call; every array the same
+    from aeset.engine import compute as compute_module
+    from aeset.engine.status import ATTAINABLE
+
+    calls = []
+    f_and_load = equations.Dynamics.f_and_load
+
+    def counted(self, x, u, blocks=None):
+        calls.append(np.shape(x)[0])
+        return f_and_load(self, x, u, blocks)
+
+    prev = compute(BASE, boundaries=False)
+    out = {}
+    for defer in (False, True):
+        monkeypatch.setattr(compute_module, "DEFER_FAILED_RESIDUALS", defer)
+        monkeypatch.setattr(equations.Dynamics, "f_and_load", counted)
+        calls.clear()
+        p, n = prev, []
+        for x_cg in (0.305, 0.31, 0.315, 0.32):
+            p = compute(replace(BASE, x_cg=x_cg), boundaries=False, warm_start=p, multistart=False,
+                        point_analysis=False)
+            n.append(len(calls))
+        monkeypatch.setattr(equations.Dynamics, "f_and_load", f_and_load)
+        out[defer] = p, np.diff([0] + n)
+    (old, n_old), (new, n_new) = out[False], out[True]
+    for key in old.data:
+        np.testing.assert_array_equal(new.data[key], old.data[key], err_msg=key)
+    np.testing.assert_array_equal(new.seeds, old.seeds)
+    np.testing.assert_array_equal(new.jacobian_inverses, old.jacobian_inverses)
+    failed = (np.asarray(new["status"]) != ATTAINABLE) & np.isfinite(new["residual_norm"]) & (new["iterations"] > 0)
+    assert failed.sum() > 5, failed.sum()  # points whose residual_norm came from the state matrix's call
+    assert np.all(n_new <= n_old) and n_new.sum() < n_old.sum(), (n_old, n_new)
