@@ -25,9 +25,10 @@ import numpy as np
 from .aircraft import Aircraft
 from .atmosphere import FlightCondition, stack_conditions, take_conditions
 from .constraints import constraint_residual, validate_constraints, validate_names
-from .equations import LOADS_STATES, REDUCED, Dynamics, System
+from .equations import LOADS_STATES, Dynamics, System
 from .errors import SpecError
 from .stability import class_name
+from .guesses import default_guess
 from .newton import newton
 from .status import (ATTAINABLE, CONTROL_SATURATED, NOT_CONVERGED, SINGULAR_JACOBIAN, STATE_OUTSIDE,  # noqa: F401
                      HARD_STOPS, STATUS_NAMES, Status, describe)  # STATUS_NAMES, CONTROL_SATURATED: re-exported
@@ -314,38 +315,9 @@ class TrimProblem:
         return (F, J) if extra is None else (F, J, R_all[N * (k + 1):])
 
     def default_guess(self, y: np.ndarray) -> np.ndarray:
-        """A start guess for each row of y (N, k): level-ish flight at the given parameters."""
-        y = np.atleast_2d(y)
-        N = y.shape[0]
-        c = dict(zip(self.constraint_names, y.T))
-        n = self.system.n
-        z = np.zeros((N, n + self.system.m))
-        alpha = c.get("alpha", np.full(N, 5.0 * math.pi / 180))
-        beta = c.get("beta", np.zeros(N))
-        z[:, 3], z[:, 4] = alpha, beta
-        if self.system is REDUCED:
-            w = c.get("omega_v", np.zeros(N))
-            z[:, 0] = w * np.cos(alpha) * np.cos(beta)
-            z[:, 1] = w * np.sin(beta)
-            z[:, 2] = w * np.sin(alpha) * np.cos(beta)
-            return z
-        V = c.get("V", np.broadcast_to(self.condition.V, (N,)))
-        gamma = c.get("gamma", np.full(N, -0.05 if self.glide else 0.0))   # a glide: about -3 deg
-        if "turn_rate" in c:
-            omega = c["turn_rate"]
-        elif "radius" in c:
-            omega = V * np.cos(gamma) / c["radius"]
-        else:
-            omega = np.zeros(N)
-        g = self.condition.air.g
-        phi = c.get("phi", np.arctan(V * omega / g))
-        theta = gamma + alpha * np.cos(phi)
-        z[:, 5], z[:, 6], z[:, 7] = V, theta, phi
-        z[:, 0] = -omega * np.sin(theta)
-        z[:, 1] = omega * np.sin(phi) * np.cos(theta)
-        z[:, 2] = omega * np.cos(phi) * np.cos(theta)
-        z[:, n + 3] = 0.0 if self.glide else 0.5  # throttle
-        return z
+        """A start guess for each row of y (N, k): level-ish flight at the given parameters
+        (``engine/guesses.py``)."""
+        return default_guess(self, y)
 
     # -- Newton ----------------------------------------------------------------------
     def solve(self, y: np.ndarray, z0: np.ndarray | None = None, options: TrimOptions = TrimOptions(),
