@@ -751,6 +751,18 @@ def test_atlas_sliders_show_the_atlas_sections_and_keep_the_clicked_point(tab):
     check(steps[2])
 
 
+def live_slider(tab, key: str):
+    """The Live folder opened and its slider ``key`` in view: its handle, its track's locator, the
+    track's x pixel of a value and the track's middle y."""
+    tab.set_folder("Live", True)
+    h = tab.session.live_panel.sliders[key]
+    track = tab.page.locator(f"[id='{h._impl.uuid}']")
+    track.scroll_into_view_if_needed()
+    box = track.bounding_box()
+    lo, hi = float(h.min), float(h.max)
+    return h, track, lambda v: box["x"] + (v - lo) / (hi - lo) * box["width"], box["y"] + box["height"] / 2
+
+
 def test_a_live_drag_changes_the_markers_and_ends_on_the_exact_section(tab):
     """Drag the Live folder's x_cg slider with the real mouse (down, moves, up): the markers
     change under the drag, the tab ends on the exact section at the slider's final value (the
@@ -762,14 +774,7 @@ def test_a_live_drag_changes_the_markers_and_ends_on_the_exact_section(tab):
     sec0 = s.section
     idx = attainable_point(sec0, 0.5)
     tab.click_grid(idx)
-    tab.set_folder("Live", True)
-    h = s.live_panel.sliders["x_cg"]
-    track = tab.page.locator(f"[id='{h._impl.uuid}']")
-    track.scroll_into_view_if_needed()
-    box = track.bounding_box()
-    lo, hi = float(h.min), float(h.max)
-    y = box["y"] + box["height"] / 2
-    px = lambda v: box["x"] + (v - lo) / (hi - lo) * box["width"]  # noqa: E731
+    h, track, px, y = live_slider(tab, "x_cg")
     before = scene_png(tab)
     steps, releases = s.live_worker.steps, s.live_worker.releases
     start = float(h.value)
@@ -821,14 +826,7 @@ def test_a_live_release_names_the_thumbs_value_at_once_and_the_drag_ends_there(t
     from aeset.engine.compute import compute
 
     s = tab.session
-    tab.set_folder("Live", True)
-    h = s.live_panel.sliders["x_cg"]
-    track = tab.page.locator(f"[id='{h._impl.uuid}']")
-    track.scroll_into_view_if_needed()
-    box = track.bounding_box()
-    lo, hi = float(h.min), float(h.max)
-    y = box["y"] + box["height"] / 2
-    px = lambda v: box["x"] + (v - lo) / (hi - lo) * box["width"]  # noqa: E731
+    h, track, px, y = live_slider(tab, "x_cg")
     seen, runs, request, step = [], [], s.live_worker.request, s.live_worker._step
 
     def recorded(target, final=False):
