@@ -307,14 +307,13 @@ class LivePanel:
         self.sliders: dict[str, object] = {}
         self._key: tuple = ()
         self._on_release = None
+        self._release_seen = 0  # the count of the latest release message taken (the page numbers them)
+        self._release_lock = threading.Lock()  # the tab's own: another tab's releases never wait on it
         self.h_release.on_update(self._released)
         from viser import _messages
 
         gui._websock_interface.queue_message(_messages.RunJavascriptMessage(
             source=RELEASE_JS % (self.h_release._impl.uuid, RELEASE_WAIT_MS, RELEASE_WATCH_MS)))
-
-    _release_seen = 0  # the count of the latest release message taken (the page numbers them)
-    _release_lock = threading.Lock()
 
     def _released(self, event) -> None:
         """The page's release message: 'slider-id value count'.  viser runs callbacks on a pool of

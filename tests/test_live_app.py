@@ -359,6 +359,7 @@ def test_the_page_names_the_released_slider_and_its_last_value():
     panel = live.LivePanel.__new__(live.LivePanel)
     panel.sliders = {"x_cg": Handle("s-1"), "mach": Handle("s-2")}
     panel._on_release = lambda k, v: got.append((k, v))
+    panel._release_seen, panel._release_lock = 0, threading.Lock()
     event = type("E", (), {"client": object()})()
     for text in ("s-2 0.43 1", "s-1 0.305 2", "unknown 1 3", "s-1 nan-ish 4", "", "s-1", "s-1 0.31"):
         panel.h_release = Handle("r", text)
