@@ -356,7 +356,7 @@ class LivePanel:
         with self.folder:
             for c in items:
                 h = self.gui.add_slider(c.label, c.lo, c.hi, c.step, c.value,
-                                        hint=f"drag: the section follows; let go: the exact section")
+                                        hint="drag: the section follows; let go: the exact section")
                 h.on_update(user(lambda e, k=c.key, h=h: on_change(k, float(h.value))))
                 self.sliders[c.key] = h
         self.h_note.content = ("" if items else
